@@ -1,0 +1,14 @@
+#pragma once
+// Each subcommand registers itself on the CLI11 app; the work is done by library functions.
+
+namespace CLI {
+class App;
+}
+
+namespace axisbench::app {
+
+void RegisterInfo(CLI::App& app);
+// `bench` is a group; each benchmark adds itself under it.
+void RegisterBenchPhysics(CLI::App& bench);
+
+}  // namespace axisbench::app
