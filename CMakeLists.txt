@@ -21,16 +21,23 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(PkgConfig REQUIRED)
 
-# Bullet in double precision (Debian ships both builds). Kept PRIVATE to sim.
+# Bullet, double precision by default (Debian ships both builds). Kept PRIVATE to sim.
+option(AXISBENCH_BULLET_DOUBLE "Use Bullet's double-precision build" ON)
 find_path(BULLET_INCLUDE_DIR btBulletDynamicsCommon.h PATH_SUFFIXES bullet REQUIRED)
+set(bullet_suffix "")
+if(AXISBENCH_BULLET_DOUBLE)
+  set(bullet_suffix "-float64")
+endif()
 foreach(lib BulletDynamics BulletCollision LinearMath)
-  find_library(BULLET_${lib}_LIB NAMES ${lib}-float64 REQUIRED)
-  list(APPEND BULLET_F64_LIBS ${BULLET_${lib}_LIB})
+  find_library(BULLET_${lib}${bullet_suffix}_LIB NAMES ${lib}${bullet_suffix} REQUIRED)
+  list(APPEND BULLET_LIBS ${BULLET_${lib}${bullet_suffix}_LIB})
 endforeach()
 add_library(axisbench_bullet INTERFACE)
 target_include_directories(axisbench_bullet SYSTEM INTERFACE ${BULLET_INCLUDE_DIR})
-target_compile_definitions(axisbench_bullet INTERFACE BT_USE_DOUBLE_PRECISION)
-target_link_libraries(axisbench_bullet INTERFACE ${BULLET_F64_LIBS})
+if(AXISBENCH_BULLET_DOUBLE)
+  target_compile_definitions(axisbench_bullet INTERFACE BT_USE_DOUBLE_PRECISION)
+endif()
+target_link_libraries(axisbench_bullet INTERFACE ${BULLET_LIBS})
 pkg_check_modules(urdfdom REQUIRED IMPORTED_TARGET urdfdom)
 
 # The source tree is the fallback resource root (robots/, tasks/, scripts/); AXISBENCH_ROOT

@@ -8,6 +8,7 @@ class App;
 namespace axisbench::app {
 
 void RegisterInfo(CLI::App& app);
+void RegisterGraspDemo(CLI::App& app);
 // `bench` is a group; each benchmark adds itself under it.
 void RegisterBenchPhysics(CLI::App& bench);
 

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", axisbench::core::Version());
   app.require_subcommand(1);
   axisbench::app::RegisterInfo(app);
+  axisbench::app::RegisterGraspDemo(app);
   CLI::App* bench = app.add_subcommand("bench", "measure one stage on this machine");
   bench->require_subcommand(1);
   axisbench::app::RegisterBenchPhysics(*bench);

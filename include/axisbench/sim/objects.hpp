@@ -1,0 +1,60 @@
+#pragma once
+// Task objects: plain specifications and their decomposition into primitive pieces.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "axisbench/core/se3.hpp"
+#include "axisbench/core/visual.hpp"
+
+namespace axisbench::sim {
+
+enum class ObjectShape { kBox, kCylinder, kSphere, kBowl, kPlate };
+
+// Parses "box", "cylinder", "sphere", "bowl", "plate"; throws InputError naming `where`.
+ObjectShape ParseObjectShape(const std::string& name, const std::string& where);
+const char* ObjectShapeName(ObjectShape shape);
+
+struct ObjectSpec {
+  std::string name;
+  ObjectShape shape = ObjectShape::kBox;
+  // box: full extents (x, y, z); cylinder: (radius, -, height); sphere: (radius, -, -);
+  // bowl: (outer radius, wall thickness, height); plate: (radius, -, thickness). Metres.
+  Eigen::Vector3d size = Eigen::Vector3d::Constant(0.04);
+  double mass = 0.1;               // kg
+  double friction = 0.8;           // Coulomb coefficient
+  double rolling_friction = 0.0;   // m
+  double spinning_friction = 0.001;  // m
+  double restitution = 0.0;
+  Eigen::Vector4f rgba = Eigen::Vector4f(0.8f, 0.3f, 0.2f, 1.0f);
+  bool fixed = false;              // static (infinite mass), e.g. a target plate
+  // Initial placement: resting on the table top at (x, y) with yaw about +z (rad).
+  Eigen::Vector2d xy = Eigen::Vector2d(0.5, 0.0);
+  double yaw = 0.0;
+};
+
+// One convex primitive of an object, in the object's body frame (origin at its centre of mass).
+struct ObjectPiece {
+  core::ShapeKind kind = core::ShapeKind::kBox;  // box, cylinder (axis z) or sphere
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();  // as core::VisualShape::size
+  core::Pose X_OP = core::Pose::Identity();
+};
+
+struct ObjectGeometry {
+  std::vector<ObjectPiece> pieces;
+  Eigen::Vector3d inertia_diagonal = Eigen::Vector3d::Zero();  // kg m^2, principal, at the COM
+  double com_height = 0.0;  // height of the COM above the object's lowest point, m
+};
+
+// The pieces, mass properties and resting height of an object. A bowl is a disc base and a
+// ring of wall slabs; a plate is a thin cylinder. Throws InputError naming the object for
+// non-positive sizes or masses.
+ObjectGeometry BuildObjectGeometry(const ObjectSpec& spec);
+
+// World pose of the object's body frame when resting on a table top at height `table_top_z`.
+core::Pose RestingPose(const ObjectSpec& spec, const ObjectGeometry& geometry,
+                       double table_top_z);
+
+}  // namespace axisbench::sim

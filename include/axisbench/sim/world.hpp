@@ -1,0 +1,149 @@
+#pragma once
+// The simulated scene: a UR5e + gripper on a table with task objects, in Bullet (hidden
+// behind this interface), with Cartesian delta control as DESIGN.md specifies. One World is one
+// episode's mutable data; the robot model and specs it was built from are immutable.
+
+#include <filesystem>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "axisbench/core/se3.hpp"
+#include "axisbench/core/visual.hpp"
+#include "axisbench/sim/kinematics.hpp"
+#include "axisbench/sim/objects.hpp"
+#include "axisbench/sim/urdf.hpp"
+
+namespace axisbench::sim {
+
+struct PhysicsConfig {
+  double physics_hz = 500.0;  // Bullet substep rate
+  double control_hz = 10.0;   // policy action rate; physics_hz / control_hz must be an integer
+  int solver_iterations = 50;
+  double gravity = 9.81;  // m/s^2 along -z
+};
+
+struct TableSpec {
+  Eigen::Vector3d center = Eigen::Vector3d(0.45, 0.0, -0.025);  // box centre, m
+  Eigen::Vector3d size = Eigen::Vector3d(1.1, 1.2, 0.05);       // full extents, m
+  double friction = 0.8;
+  Eigen::Vector4f rgba = Eigen::Vector4f(0.62f, 0.50f, 0.38f, 1.0f);
+  double top_z() const { return center.z() + 0.5 * size.z(); }
+};
+
+struct ControlConfig {
+  std::string tcp_link = "tcp";
+  std::string finger_joint = "left_finger_joint";  // the master finger; others mimic it
+  // Home joint positions (rad): TCP at (0.45, 0, 0.25) m, pointing down, fingers closing
+  // along the world y axis, wrist camera on the robot side looking forward.
+  std::vector<double> home_q = {2.840861371, -1.679826809, 1.965109767,
+                                -1.856079291, -1.570796323, 1.270065042};
+  double max_translation_per_step = 0.05;  // m, norm of [dx, dy, dz] is clipped to this
+  double max_rotation_per_step = 0.5;      // rad, norm of [droll, dpitch, dyaw] clipped
+  double motor_position_gain = 1.0;        // Bullet motor kp (fraction of error per substep)
+  double motor_velocity_gain = 1.0;        // Bullet motor kd
+  double mimic_erp = 0.2;                  // position error corrected per substep, mimic joints
+  double mimic_max_force = 1000.0;         // N or N m the mimic coupling may apply
+  double finger_friction = 1.2;            // pad friction coefficient
+  double link_friction = 0.5;              // other robot links
+  IkOptions ik;                            // per control step (seeded by the last target)
+};
+
+struct WorldSpec {
+  std::filesystem::path robot_urdf = "robots/ur5e_rg2.urdf";  // resolved by ResolveResource
+  PhysicsConfig physics;
+  ControlConfig control;
+  TableSpec table;
+  std::vector<ObjectSpec> objects;
+};
+
+// [dx, dy, dz, droll, dpitch, dyaw, gripper]: TCP displacement (m) and rotation increment
+// (axis-angle, rad) about base-frame axes, gripper in [-1 open, +1 closed].
+using Action = Eigen::Matrix<double, 7, 1>;
+
+// Something that can touch something else.
+struct BodyRef {
+  enum class Kind { kTable, kObject, kRobotLink, kGripper };
+  Kind kind = Kind::kTable;
+  int index = -1;  // object index or robot link index (model.links)
+  static BodyRef Table() { return {Kind::kTable, -1}; }
+  static BodyRef Object(int i) { return {Kind::kObject, i}; }
+  static BodyRef RobotLink(int i) { return {Kind::kRobotLink, i}; }
+  static BodyRef Gripper() { return {Kind::kGripper, -1}; }  // any link of the gripper
+};
+
+// Segmentation ids used in VisualModel(): 1 table, 2 robot, 3 + i object i.
+inline constexpr int kTableSegment = 1;
+inline constexpr int kRobotSegment = 2;
+inline constexpr int kFirstObjectSegment = 3;
+
+class World {
+ public:
+  // Loads the robot and builds the scene in its reset state. Throws InputError for bad specs.
+  explicit World(WorldSpec spec);
+  ~World();
+  World(World&&) noexcept;
+  World& operator=(World&&) noexcept;
+
+  const WorldSpec& spec() const;
+  const RobotModel& robot_model() const;
+  const ArmKinematics& arm() const;  // base -> tcp chain, for FK/IK
+  double time() const;               // simulated seconds since Reset
+  double control_period() const;     // s
+  int substeps_per_control() const;
+
+  // A fresh physics world: robot at home with zero velocity and open gripper, objects resting
+  // at their spec placements, time 0. Nothing of earlier episodes survives (contact caches,
+  // warm starts included), so each episode is independent of those before it.
+  void Reset();
+
+  // One control period: the action moves the TCP target, IK turns it into joint targets that
+  // the motors track over substeps_per_control() physics steps. Throws Error for a
+  // non-finite action.
+  void Step(const Action& action);
+
+  // Advances the physics holding the current joint and gripper targets.
+  void StepPhysics(int substeps);
+
+  // Robot state (measured).
+  Eigen::VectorXd ArmPositions() const;   // rad, arm().dof()
+  Eigen::VectorXd ArmVelocities() const;  // rad/s
+  Eigen::Vector2d FingerPositions() const;  // m: master, follower (opening = sum)
+  core::Pose TcpPose() const;
+  core::Pose TcpTarget() const;  // the commanded TCP pose
+  core::Pose LinkPose(const std::string& link) const;  // any URDF link, e.g. "wrist_camera"
+
+  // Teleports the arm (zero velocity); targets follow so the arm holds there.
+  void SetArmPositions(const Eigen::VectorXd& q);
+
+  // Objects.
+  int num_objects() const;
+  int ObjectIndex(const std::string& name) const;  // throws InputError if unknown
+  core::Pose ObjectPose(int i) const;              // body frame (centre of mass) in world
+  Eigen::Vector3d ObjectLinearVelocity(int i) const;
+  void SetObjectPose(int i, const core::Pose& X_WO);  // zero velocity
+  const ObjectGeometry& object_geometry(int i) const;
+
+  // True if a and b have a contact point closer than `distance` (m, negative = penetrating).
+  bool Touching(BodyRef a, BodyRef b, double distance = 1e-3) const;
+
+  // Full simulator state: time, joint positions and velocities, controller targets, object
+  // poses and velocities. SetState rebuilds the physics world (as Reset) and then applies it,
+  // so a state restored at the start of an episode replays bit for bit.
+  std::vector<double> GetState() const;
+  void SetState(std::span<const double> state);
+  int state_size() const;
+
+  // Visual snapshot for the renderer.
+  core::VisualModel VisualModel() const;
+  core::VisualFrame VisualFrame() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace axisbench::sim

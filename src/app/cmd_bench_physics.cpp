@@ -1,0 +1,51 @@
+// `axisbench bench physics`: control steps per second of robot + table + three objects.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "axisbench/sim/bench_physics.hpp"
+#include "commands.hpp"
+
+namespace axisbench::app {
+
+void RegisterBenchPhysics(CLI::App& bench) {
+  auto* cmd = bench.add_subcommand("physics", "control steps per second, single thread");
+  auto opts = std::make_shared<sim::PhysicsBenchOptions>();
+  auto json = std::make_shared<bool>(false);
+  cmd->add_flag("--json", *json, "print one JSON object");
+  cmd->add_option("--steps", opts->steps, "control steps per repeat")->check(CLI::PositiveNumber);
+  cmd->add_option("--repeats", opts->repeats, "repeats (the median is reported)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--solver-iterations", opts->physics.solver_iterations)
+      ->check(CLI::PositiveNumber);
+  cmd->callback([opts, json] {
+    const sim::PhysicsBenchResult r = sim::BenchPhysics(*opts);
+    const auto& p = r.options.physics;
+    if (*json) {
+      nlohmann::json j = {{"benchmark", "physics"},
+                          {"control_steps_per_s", r.control_steps_per_s},
+                          {"physics_steps_per_s", r.physics_steps_per_s},
+                          {"realtime_factor", r.realtime_factor},
+                          {"settings",
+                           {{"control_hz", p.control_hz},
+                            {"physics_hz", p.physics_hz},
+                            {"solver_iterations", p.solver_iterations},
+                            {"objects", r.num_objects},
+                            {"steps", r.options.steps},
+                            {"repeats", r.options.repeats},
+                            {"threads", 1}}}};
+      std::cout << j.dump() << "\n";
+      return;
+    }
+    std::printf("physics benchmark (robot + table + %d objects, %.0f Hz control, %.0f Hz physics, "
+                "%d solver iterations, 1 thread, median of %d x %d steps)\n",
+                r.num_objects, p.control_hz, p.physics_hz, p.solver_iterations,
+                r.options.repeats, r.options.steps);
+    std::printf("  control steps/s  %10.1f\n  physics steps/s  %10.0f\n  realtime factor  %10.1f\n",
+                r.control_steps_per_s, r.physics_steps_per_s, r.realtime_factor);
+  });
+}
+
+}  // namespace axisbench::app

@@ -1,0 +1,226 @@
+#include "axisbench/sim/world.hpp"
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include "axisbench/core/error.hpp"
+#include "axisbench/core/rng.hpp"
+#include "axisbench/sim/motion.hpp"
+
+namespace axisbench::sim {
+namespace {
+
+constexpr double kLineTolerance = 0.005;   // m, tracking of a straight Cartesian move
+constexpr double kHoldDrift = 0.001;       // m, over 10 s of holding
+constexpr double kSlipTolerance = 0.005;   // m, object relative to the gripper while held
+constexpr double kLiftTolerance = 0.01;    // m, lift achieved vs commanded
+
+ObjectSpec Cube() {
+  ObjectSpec o;
+  o.name = "cube";
+  o.shape = ObjectShape::kBox;
+  o.size = Eigen::Vector3d::Constant(0.04);
+  o.mass = 0.1;
+  o.xy = Eigen::Vector2d(0.5, 0.05);
+  return o;
+}
+
+ObjectSpec Cylinder() {
+  ObjectSpec o;
+  o.name = "can";
+  o.shape = ObjectShape::kCylinder;
+  o.size = Eigen::Vector3d(0.03, 0.03, 0.08);  // 6 cm diameter, 8 cm tall
+  o.mass = 0.15;
+  o.xy = Eigen::Vector2d(0.45, -0.1);
+  return o;
+}
+
+WorldSpec SceneWith(std::vector<ObjectSpec> objects) {
+  WorldSpec spec;
+  spec.objects = std::move(objects);
+  return spec;
+}
+
+double DistanceToSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                         const Eigen::Vector3d& b) {
+  const Eigen::Vector3d ab = b - a;
+  const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+  return (a + t * ab - p).norm();
+}
+
+TEST(WorldTest, HomeIsAboveTheTablePointingDown) {
+  World w(SceneWith({}));
+  const core::Pose X = w.TcpPose();
+  constexpr double kHomeTol = 1e-5;  // m: home_q is stored to 1e-9 rad
+  EXPECT_NEAR(X.translation().x(), 0.45, kHomeTol);
+  EXPECT_NEAR(X.translation().y(), 0.0, kHomeTol);
+  EXPECT_NEAR(X.translation().z(), 0.25, kHomeTol);
+  EXPECT_NEAR(X.linear().col(2).z(), -1.0, 1e-9);
+  EXPECT_NEAR(w.FingerPositions().sum(), 0.110, 1e-9);  // open: 110 mm
+}
+
+TEST(WorldTest, StraightCartesianMoveStaysOnTheLine) {
+  World w(SceneWith({}));
+  HoldFor(w, 5, -1.0);
+  const Eigen::Vector3d a = w.TcpPose().translation();
+  const Eigen::Vector3d b = a + Eigen::Vector3d(0.12, 0.16, 0.0);  // 20 cm, diagonal
+  double worst = 0.0;
+  for (int i = 0; i < 10; ++i) {  // 2 cm per 0.1 s step
+    Action act = Action::Zero();
+    act.head<3>() = (b - a) / 10.0;
+    act[6] = -1.0;
+    w.Step(act);
+    worst = std::max(worst, DistanceToSegment(w.TcpPose().translation(), a, b));
+  }
+  HoldFor(w, 5, -1.0);
+  worst = std::max(worst, DistanceToSegment(w.TcpPose().translation(), a, b));
+  EXPECT_LT(worst, kLineTolerance);
+  EXPECT_LT((w.TcpPose().translation() - b).norm(), kLineTolerance);
+}
+
+TEST(WorldTest, HeldPoseDriftsLessThanAMillimetreOverTenSeconds) {
+  World w(SceneWith({}));
+  HoldFor(w, 5, -1.0);
+  const core::Pose X0 = w.TcpPose();
+  double worst = 0.0;
+  for (int i = 0; i < 100; ++i) {  // 10 s at 10 Hz
+    HoldFor(w, 1, -1.0);
+    worst = std::max(worst, (w.TcpPose().translation() - X0.translation()).norm());
+  }
+  EXPECT_LT(worst, kHoldDrift);
+  EXPECT_NEAR(w.time(), 10.5, 1e-9);
+}
+
+void ExpectGraspHolds(const ObjectSpec& object) {
+  World w(SceneWith({object}));
+  EXPECT_FALSE(w.Touching(BodyRef::Object(0), BodyRef::Gripper()));
+  EXPECT_TRUE(w.Touching(BodyRef::Object(0), BodyRef::Table()));
+  const GraspLiftReport r = RunGraspLift(w, 0);
+  std::string log;
+  for (const auto& line : r.log) log += line + "\n";
+  EXPECT_TRUE(r.contact) << log;
+  EXPECT_NEAR(r.lifted, 0.20, kLiftTolerance) << log;
+  EXPECT_LT(r.max_slip, kSlipTolerance) << log;
+  // The mimic coupling keeps the fingers symmetric while they squeeze.
+  constexpr double kMimicTolerance = 5e-4;  // m
+  EXPECT_NEAR(r.finger_positions.x(), r.finger_positions.y(), kMimicTolerance) << log;
+  // With the gripper open at 20 cm the object falls back to the table.
+  EXPECT_GT(r.fell_after_open, 0.15) << log;
+}
+
+TEST(WorldTest, CubeGraspHoldsWhileLiftedAndFallsWhenOpened) { ExpectGraspHolds(Cube()); }
+TEST(WorldTest, CylinderGraspHoldsWhileLiftedAndFallsWhenOpened) { ExpectGraspHolds(Cylinder()); }
+
+TEST(WorldTest, OpenGripperDoesNotLift) {
+  World w(SceneWith({Cube()}));
+  const Eigen::Vector3d p0 = w.ObjectPose(0).translation();
+  MoveTcpTo(w, p0 + Eigen::Vector3d(0, 0, 0.1), -1.0, 0.02, 0.002, 100);
+  MoveTcpTo(w, p0, -1.0, 0.01, 0.002, 100);
+  MoveTcpTo(w, p0 + Eigen::Vector3d(0, 0, 0.2), -1.0, 0.02, 0.002, 100);
+  EXPECT_LT(w.ObjectPose(0).translation().z() - p0.z(), 0.005);
+}
+
+// A seeded sequence of random actions with gripper toggles, from the reset state.
+std::vector<double> Rollout(World& w, uint64_t seed, int steps) {
+  core::Rng rng(seed);
+  for (int i = 0; i < steps; ++i) {
+    Action a;
+    for (int k = 0; k < 3; ++k) a[k] = rng.Uniform(-0.02, 0.02);
+    for (int k = 3; k < 6; ++k) a[k] = rng.Uniform(-0.05, 0.05);
+    a[6] = rng.Uniform(-1.0, 1.0);
+    w.Step(a);
+  }
+  return w.GetState();
+}
+
+WorldSpec DeterminismScene() { return SceneWith({Cube(), Cylinder()}); }
+
+TEST(WorldTest, SameActionsGiveBitIdenticalStatesInOneProcess) {
+  World a(DeterminismScene()), b(DeterminismScene());
+  const auto sa = Rollout(a, 3, 40), sb = Rollout(b, 3, 40);
+  EXPECT_EQ(sa, sb);
+  // Reset makes the next episode independent of the previous one.
+  Rollout(a, 99, 25);
+  a.Reset();
+  World fresh(DeterminismScene());
+  EXPECT_EQ(Rollout(a, 5, 30), Rollout(fresh, 5, 30));
+}
+
+TEST(WorldTest, RestoredStateReplaysBitForBit) {
+  World w(DeterminismScene());
+  Rollout(w, 8, 15);
+  const auto mid = w.GetState();
+  ASSERT_EQ(static_cast<int>(mid.size()), w.state_size());
+  w.SetState(mid);
+  const auto first = Rollout(w, 9, 20);
+  World other(DeterminismScene());
+  other.SetState(mid);
+  EXPECT_EQ(other.GetState(), mid);
+  EXPECT_EQ(Rollout(other, 9, 20), first);
+}
+
+// Writes the final state of a fixed rollout to $AXB_ROLLOUT_OUT; run by the test below in
+// fresh processes. Skipped when run directly.
+TEST(WorldTest, WriteRolloutState) {
+  const char* out = std::getenv("AXB_ROLLOUT_OUT");
+  if (out == nullptr) GTEST_SKIP() << "helper for SameActionsGiveBitIdenticalStatesAcrossProcesses";
+  World w(DeterminismScene());
+  const auto s = Rollout(w, 21, 30);
+  std::ofstream(out, std::ios::binary)
+      .write(reinterpret_cast<const char*>(s.data()), static_cast<std::streamsize>(s.size() * 8));
+}
+
+std::string RunRolloutProcess(const std::filesystem::path& out) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    setenv("AXB_ROLLOUT_OUT", out.c_str(), 1);
+    execl("/proc/self/exe", "sim_test", "--gtest_filter=WorldTest.WriteRolloutState",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  std::ifstream in(out, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+TEST(WorldTest, SameActionsGiveBitIdenticalStatesAcrossProcesses) {
+  const auto dir = std::filesystem::temp_directory_path();
+  const std::string a = RunRolloutProcess(dir / ("axb_rollout_a_" + std::to_string(getpid())));
+  const std::string b = RunRolloutProcess(dir / ("axb_rollout_b_" + std::to_string(getpid())));
+  World w(DeterminismScene());
+  const auto s = Rollout(w, 21, 30);
+  const std::string here(reinterpret_cast<const char*>(s.data()), s.size() * 8);
+  ASSERT_FALSE(a.empty());
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(a, here);
+}
+
+TEST(WorldTest, NonFiniteActionIsRefused) {
+  World w(SceneWith({}));
+  Action a = Action::Zero();
+  a[2] = std::nan("");
+  EXPECT_THROW(w.Step(a), Error);
+}
+
+TEST(WorldTest, PerStepDisplacementIsClippedByConfig) {
+  WorldSpec spec = SceneWith({});
+  spec.control.max_translation_per_step = 0.01;
+  World w(spec);
+  const Eigen::Vector3d p0 = w.TcpTarget().translation();
+  Action a = Action::Zero();
+  a[0] = 0.05;
+  w.Step(a);
+  EXPECT_NEAR((w.TcpTarget().translation() - p0).norm(), 0.01, 1e-12);
+}
+
+}  // namespace
+}  // namespace axisbench::sim
