@@ -16,7 +16,7 @@ function(axisbench_test name)
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE axisbench_test_common ${T_LIBS})
   add_dependencies(${name} axisbench)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${name}."
                        PROPERTIES ENVIRONMENT "AXISBENCH_ROOT=${PROJECT_SOURCE_DIR}")
 endfunction()
 

@@ -1,0 +1,1 @@
+axisbench_test(app_test SOURCES cli_test.cpp)
