@@ -1,0 +1,6 @@
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+
+axisbench_layer(cue
+  SOURCES axis_cue.cpp perturb.cpp png.cpp
+  PUBLIC_DEPS axisbench_core
+  PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs)

@@ -1,0 +1,182 @@
+#include "axisbench/cue/axis_cue.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "axisbench/core/error.hpp"
+
+namespace axisbench::cue {
+namespace {
+
+using Eigen::Vector2d;
+
+constexpr int kShift = 4;  // fractional bits of the end points handed to OpenCV
+constexpr double kFixedOne = 1 << kShift;
+constexpr int kLineType = cv::LINE_8;
+
+void Validate(const CueConfig& c) {
+  auto fail = [](const char* key, double value, const char* need) {
+    std::ostringstream s;
+    s << "cue config: " << key << " must be " << need << ", got " << value;
+    throw InputError(s.str());
+  };
+  if (!(c.length_px > 0.0 && std::isfinite(c.length_px))) fail("length_px", c.length_px, "> 0");
+  if (!(c.metres_per_arrow > 0.0 && std::isfinite(c.metres_per_arrow))) {
+    fail("metres_per_arrow", c.metres_per_arrow, "> 0");
+  }
+  if (c.thickness_px < 1) fail("thickness_px", c.thickness_px, ">= 1");
+  if (!(c.tip_px >= 0.0 && std::isfinite(c.tip_px))) fail("tip_px", c.tip_px, ">= 0");
+  if (!(c.epsilon_m > 0.0 && std::isfinite(c.epsilon_m))) fail("epsilon_m", c.epsilon_m, "> 0");
+  if (!(c.min_projected_px >= 0.0)) fail("min_projected_px", c.min_projected_px, ">= 0");
+}
+
+cv::Point Fixed(const Vector2d& p) {
+  return {static_cast<int>(std::lround(p.x() * kFixedOne)),
+          static_cast<int>(std::lround(p.y() * kFixedOne))};
+}
+
+// Clips segment a-b to the rectangle [lo, hi] (Liang–Barsky). False if nothing is left.
+bool ClipSegment(Vector2d& a, Vector2d& b, const Vector2d& lo, const Vector2d& hi) {
+  double t0 = 0.0, t1 = 1.0;
+  const Vector2d d = b - a;
+  for (int axis = 0; axis < 2; ++axis) {
+    for (int side = 0; side < 2; ++side) {
+      const double p = side == 0 ? -d[axis] : d[axis];
+      const double q = side == 0 ? a[axis] - lo[axis] : hi[axis] - a[axis];
+      if (p == 0.0) {
+        if (q < 0.0) return false;
+        continue;
+      }
+      const double t = q / p;
+      if (p < 0.0) {
+        t0 = std::max(t0, t);
+      } else {
+        t1 = std::min(t1, t);
+      }
+      if (t0 > t1) return false;
+    }
+  }
+  const Vector2d a0 = a;
+  a = a0 + t0 * d;
+  b = a0 + t1 * d;
+  return true;
+}
+
+// Draws one arrow into a single-channel plane. The segment is first clipped to the image
+// grown by the tip and thickness (so OpenCV's fixed-point coordinates cannot overflow for a
+// TCP far outside the view); the head is drawn only when the true end survives the clip.
+void DrawArrow(cv::Mat& plane, const Vector2d& from, const Vector2d& to, const CueConfig& c) {
+  const double margin = c.tip_px + c.thickness_px + 2.0;
+  const Vector2d lo(-margin, -margin), hi(plane.cols - 1 + margin, plane.rows - 1 + margin);
+  Vector2d a = from, b = to;
+  if (!ClipSegment(a, b, lo, hi)) return;
+  const bool head = b == to;
+  const double length = (b - a).norm();
+  const double full_length = (to - from).norm();
+  const cv::Scalar on(255);
+  if (!head || length == 0.0) {
+    cv::line(plane, Fixed(a), Fixed(b), on, c.thickness_px, kLineType, kShift);
+    return;
+  }
+  // arrowedLine sizes the head as a fraction of the (clipped) segment it is given.
+  const double tip = std::min(c.tip_px, 0.5 * full_length);
+  cv::arrowedLine(plane, Fixed(a), Fixed(b), on, c.thickness_px, kLineType, kShift, tip / length);
+}
+
+}  // namespace
+
+CueGeometry ComputeCueGeometry(const core::Camera& camera, const Eigen::Vector3d& p_W_tcp,
+                               const CueConfig& config) {
+  Validate(config);
+  CueGeometry g;
+  g.width = camera.intrinsics.width;
+  g.height = camera.intrinsics.height;
+  const auto tcp = camera.Project(p_W_tcp);
+  if (!tcp) {
+    g.tcp_behind_camera = true;
+    return g;  // every axis stays kTcpBehindCamera
+  }
+  g.tcp_px = *tcp;
+  g.origin_px = config.anchor == CueAnchor::kCenter
+                    ? Vector2d(0.5 * (g.width - 1), 0.5 * (g.height - 1))
+                    : *tcp;
+  g.origin_in_image = g.origin_px.x() >= -0.5 && g.origin_px.y() >= -0.5 &&
+                      g.origin_px.x() <= g.width - 0.5 && g.origin_px.y() <= g.height - 0.5;
+  for (int k = 0; k < 3; ++k) {
+    AxisArrow& arrow = g.axes[k];
+    const auto end = camera.Project(p_W_tcp + config.epsilon_m * Eigen::Vector3d::Unit(k));
+    if (!end) {
+      arrow.status = AxisStatus::kEndBehindCamera;
+      continue;
+    }
+    const Vector2d du = *end - *tcp;
+    arrow.projected_px = du.norm();
+    if (!(arrow.projected_px >= config.min_projected_px) || arrow.projected_px == 0.0) {
+      arrow.status = AxisStatus::kAlongViewRay;
+      continue;
+    }
+    arrow.direction = du / arrow.projected_px;
+    arrow.length_px = config.normalize
+                          ? config.length_px
+                          : arrow.projected_px / config.epsilon_m * config.metres_per_arrow;
+    arrow.end_px = g.origin_px + arrow.length_px * arrow.direction;
+    arrow.status = AxisStatus::kDrawn;
+  }
+  return g;
+}
+
+void DrawCue(const CueGeometry& geometry, const CueConfig& config, const core::Image* rgb,
+             core::Image* out) {
+  AXB_CHECK(out != nullptr, "DrawCue needs an output image");
+  const int w = geometry.width, h = geometry.height;
+  const bool overlay = config.inject == CueInject::kOverlay;
+  if (overlay && (rgb == nullptr || rgb->width != w || rgb->height != h ||
+                  rgb->data.size() != static_cast<size_t>(w) * h * 3)) {
+    throw InputError("cue overlay needs the view's RGB image of " + std::to_string(w) + "x" +
+                     std::to_string(h) + " pixels");
+  }
+  out->Resize(w, h);
+  if (overlay) {
+    std::memcpy(out->data.data(), rgb->data.data(), out->data.size());
+  } else {
+    std::fill(out->data.begin(), out->data.end(), uint8_t{0});
+  }
+  if (geometry.tcp_behind_camera || w == 0 || h == 0) return;
+
+  // One plane per axis so that crossing arrows keep their own channel.
+  cv::Mat planes[3];
+  bool any = false;
+  for (int k = 0; k < 3; ++k) {
+    planes[k] = cv::Mat::zeros(h, w, CV_8UC1);
+    const AxisArrow& a = geometry.axes[k];
+    if (a.status != AxisStatus::kDrawn) continue;
+    DrawArrow(planes[k], geometry.origin_px, a.end_px, config);
+    any = true;
+  }
+  if (!any) return;
+  for (int y = 0; y < h; ++y) {
+    const uint8_t* r = planes[0].ptr<uint8_t>(y);
+    const uint8_t* g = planes[1].ptr<uint8_t>(y);
+    const uint8_t* b = planes[2].ptr<uint8_t>(y);
+    uint8_t* px = out->Pixel(0, y);
+    for (int x = 0; x < w; ++x, px += 3) {
+      if (overlay && (r[x] | g[x] | b[x]) == 0) continue;
+      px[0] = r[x];
+      px[1] = g[x];
+      px[2] = b[x];
+    }
+  }
+}
+
+CueResult MakeAxisCue(const core::Camera& camera, const Eigen::Vector3d& p_W_tcp,
+                      const CueConfig& config, const core::Image* rgb) {
+  CueResult result;
+  result.geometry = ComputeCueGeometry(camera, p_W_tcp, config);
+  DrawCue(result.geometry, config, rgb, &result.image);
+  return result;
+}
+
+}  // namespace axisbench::cue
