@@ -15,6 +15,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "axisbench/core/error.hpp"
+#include "axisbench/core/mesh.hpp"
 #include "axisbench/core/resources.hpp"
 #include "bullet_convert.hpp"
 
@@ -30,6 +31,8 @@ constexpr int kMaskAll = kGroupStatic | kGroupRobot | kGroupObject;
 constexpr int kUserTable = 1;
 constexpr int kUserObjectBase = 1000;
 constexpr int kUserRobotBase = 100;
+constexpr int kUserArticulatedBase = 100000;
+constexpr int kUserArticulatedStride = 1000;  // per articulated object: base + body + 1
 
 // Cylinders collide as prisms of this many sides: flat facets give the multi-point contact
 // manifolds that hold a grasp (Bullet's implicit cylinder touches a pad in a single point and
@@ -45,6 +48,18 @@ std::unique_ptr<btCollisionShape> MakeCylinderHull(double radius, double length)
     for (double z : {-h, h}) hull->addPoint(btVector3(r * std::cos(a), r * std::sin(a), z), false);
   }
   hull->recalcLocalAabb();
+  hull->setMargin(kHullMargin);
+  return hull;
+}
+
+// A mesh collides as the convex hull of its vertices (inflated by the hull margin).
+std::unique_ptr<btCollisionShape> MakeMeshHull(const std::string& path,
+                                               const Eigen::Vector3d& scale) {
+  const core::TriangleMesh mesh = core::LoadMesh(path, scale);
+  auto hull = std::make_unique<btConvexHullShape>();
+  for (const auto& p : mesh.positions) hull->addPoint(btVector3(p.x(), p.y(), p.z()), false);
+  hull->recalcLocalAabb();
+  hull->optimizeConvexHull();
   hull->setMargin(kHullMargin);
   return hull;
 }
@@ -113,7 +128,7 @@ RobotLayout BuildLayout(const RobotModel& model, int gripper_root_link) {
     }
   }
   std::vector<bool> in_gripper(n, false);
-  for (int l = 0; l < n; ++l) {
+  for (int l = 0; l < n && gripper_root_link >= 0; ++l) {
     int a = l;
     while (a != gripper_root_link && model.links[a].parent_joint >= 0) {
       a = model.joints[model.links[a].parent_joint].parent_link;
@@ -185,6 +200,12 @@ struct World::Impl {
   ArmKinematics arm;
   RobotLayout layout;
   std::vector<ObjectGeometry> object_geometry;
+  struct Articulation {
+    RobotModel model;
+    RobotLayout layout;
+    core::Pose X_WB = core::Pose::Identity();
+  };
+  std::vector<Articulation> articulated;
   int tcp_link = -1;
   int finger_joint = -1;          // model index of the master finger joint
   std::vector<int> finger_joints;  // master first, then its mimics
@@ -202,6 +223,7 @@ struct World::Impl {
     std::unique_ptr<btMultiBodyDynamicsWorld> world;
     std::vector<std::unique_ptr<btCollisionShape>> shapes;
     std::unique_ptr<btMultiBody> robot;
+    std::vector<std::unique_ptr<btMultiBody>> articulated;
     std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
     std::vector<std::unique_ptr<btMultiBodyConstraint>> constraints;
     std::vector<btMultiBodyJointMotor*> arm_motors, finger_motors;
@@ -214,6 +236,7 @@ struct World::Impl {
       if (table) world->removeRigidBody(table.get());
       for (auto& c : colliders) world->removeCollisionObject(c.get());
       if (robot) world->removeMultiBody(robot.get());
+      for (auto& a : articulated) world->removeMultiBody(a.get());
     }
   };
   std::unique_ptr<Physics> phys;
@@ -259,6 +282,14 @@ struct World::Impl {
     for (int j : arm.joint_indices()) arm_bullet_links.push_back(bullet_link_of_joint(j));
     for (int j : finger_joints) finger_bullet_links.push_back(bullet_link_of_joint(j));
     for (const auto& o : spec.objects) object_geometry.push_back(BuildObjectGeometry(o));
+    for (const auto& as : spec.articulated) {
+      Articulation a;
+      a.model = LoadUrdf(core::ResolveResource(as.urdf));
+      a.layout = BuildLayout(a.model, -1);
+      a.X_WB.linear() = Eigen::AngleAxisd(as.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      a.X_WB.translation() = Eigen::Vector3d(as.xy.x(), as.xy.y(), spec.table.top_z() + as.z);
+      articulated.push_back(std::move(a));
+    }
     for (size_t i = 0; i < spec.objects.size(); ++i) {
       for (size_t k = 0; k < i; ++k) {
         if (spec.objects[i].name == spec.objects[k].name) {
@@ -285,36 +316,39 @@ struct World::Impl {
     return phys->shapes.back().get();
   }
 
-  btCollisionShape* BodyShape(int body) {
+  btCollisionShape* BodyShape(const RobotModel& m, const RobotLayout& lay, int body) {
     auto compound = std::make_unique<btCompoundShape>();
-    for (size_t l = 0; l < model.links.size(); ++l) {
-      if (layout.links[l].body != body) continue;
-      for (const auto& c : model.links[l].collisions) {
+    for (size_t l = 0; l < m.links.size(); ++l) {
+      if (lay.links[l].body != body) continue;
+      for (const auto& c : m.links[l].collisions) {
+        btCollisionShape* child;
         if (c.geometry.kind == core::ShapeKind::kMesh) {
-          throw InputError(model.source.string() + ": <link name=\"" + model.links[l].name +
-                           "\"> <collision>: mesh collision geometry is not supported yet; " +
-                           "use primitives");
+          child = Own(MakeMeshHull(c.geometry.mesh_path, c.geometry.mesh_scale));
+        } else {
+          child = Own(MakePrimitive(c.geometry.kind, c.geometry.size));
         }
-        btCollisionShape* child = Own(MakePrimitive(c.geometry.kind, c.geometry.size));
-        compound->addChildShape(ToBt(layout.links[l].X_BL * c.X_LG), child);
+        compound->addChildShape(ToBt(lay.links[l].X_BL * c.X_LG), child);
       }
     }
     return Own(std::move(compound));
   }
 
-  void BuildRobot() {
-    const int num_links = static_cast<int>(layout.movable_joints.size());
-    const auto& base = layout.bodies[0];
-    phys->robot = std::make_unique<btMultiBody>(num_links, base.mass, ToBt(base.inertia), true,
-                                                false);
-    btMultiBody* mb = phys->robot.get();
-    mb->setBaseWorldTransform(btTransform::getIdentity());
+  // A fixed-base multibody of `m` with its base frame at X_WB: links, colliders (user index
+  // user_base + body + 1) and joint limits. The robot adds motors and couplings on top.
+  std::unique_ptr<btMultiBody> BuildMultiBody(const RobotModel& m, const RobotLayout& lay,
+                                              const core::Pose& X_WB, int user_base, bool robot,
+                                              double friction) {
+    const int num_links = static_cast<int>(lay.movable_joints.size());
+    const auto& base = lay.bodies[0];
+    auto owned = std::make_unique<btMultiBody>(num_links, base.mass, ToBt(base.inertia), true,
+                                               false);
+    btMultiBody* mb = owned.get();
+    mb->setBaseWorldTransform(ToBt(X_WB));
     for (int b = 0; b < num_links; ++b) {
-      const auto& body = layout.bodies[b + 1];
-      const Joint& joint = model.joints[body.joint];
-      const auto& parent = layout.bodies[body.parent_body + 1];
+      const auto& body = lay.bodies[b + 1];
+      const Joint& joint = m.joints[body.joint];
       // Joint frame in the parent body frame; the child body frame in the joint frame at q = 0.
-      const core::Pose X_PbJ = layout.links[joint.parent_link].X_BL * joint.X_PJ;
+      const core::Pose X_PbJ = lay.links[joint.parent_link].X_BL * joint.X_PJ;
       const core::Pose& X_JB = body.X_OB;
       const Eigen::Matrix3d R_PbB = X_PbJ.linear() * X_JB.linear();
       const btQuaternion rot_parent_to_this = ToBtQuat(Eigen::Matrix3d(R_PbB.transpose()));
@@ -322,7 +356,6 @@ struct World::Impl {
       const Eigen::Vector3d pivot_in_parent = X_PbJ.translation();
       const Eigen::Vector3d pivot_to_com_in_this =
           X_JB.linear().transpose() * X_JB.translation();
-      (void)parent;
       if (joint.type == JointType::kPrismatic) {
         mb->setupPrismatic(b, body.mass, ToBt(body.inertia), body.parent_body,
                            rot_parent_to_this, ToBt(axis_B), ToBt(pivot_in_parent),
@@ -337,45 +370,70 @@ struct World::Impl {
     mb->setLinearDamping(0.0);
     mb->setAngularDamping(0.0);
     mb->setUseGyroTerm(true);
-    phys->world->addMultiBody(mb, kGroupRobot, kMaskAll & ~kGroupRobot);
+    const int group = robot ? kGroupRobot : kGroupObject;
+    phys->world->addMultiBody(mb, group, robot ? kMaskAll & ~kGroupRobot : kMaskAll);
 
     btAlignedObjectArray<btQuaternion> scratch_q;
     btAlignedObjectArray<btVector3> scratch_m;
     mb->forwardKinematics(scratch_q, scratch_m);
     for (int b = -1; b < num_links; ++b) {
       auto col = std::make_unique<btMultiBodyLinkCollider>(mb, b);
-      col->setCollisionShape(BodyShape(b));
-      const bool finger = b >= 0 && layout.bodies[b + 1].gripper &&
-                          model.joints[layout.bodies[b + 1].joint].type == JointType::kPrismatic;
-      col->setFriction(finger ? spec.control.finger_friction : spec.control.link_friction);
+      col->setCollisionShape(BodyShape(m, lay, b));
+      const bool finger = robot && b >= 0 && lay.bodies[b + 1].gripper &&
+                          m.joints[lay.bodies[b + 1].joint].type == JointType::kPrismatic;
+      col->setFriction(finger ? spec.control.finger_friction : friction);
       // Friction anchors keep static contacts from creeping (a held object would otherwise
       // slide out of the fingers by about a millimetre per second).
       col->setCollisionFlags(col->getCollisionFlags() | btCollisionObject::CF_HAS_FRICTION_ANCHOR);
-      col->setUserIndex(kUserRobotBase + b + 1);
+      col->setUserIndex(user_base + b + 1);
       col->setWorldTransform(b < 0 ? mb->getBaseWorldTransform()
                                    : mb->getLink(b).m_cachedWorldTransform);
-      // The fixed base is static: it never needs contacts with the table or other statics.
       if (b < 0) {
+        // A fixed base is static: it needs no contacts with the table or other statics.
         col->setCollisionFlags(col->getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
-        phys->world->addCollisionObject(col.get(), kGroupStatic, kGroupObject);
-      } else {
-        phys->world->addCollisionObject(col.get(), kGroupRobot, kMaskAll & ~kGroupRobot);
-      }
-      if (b < 0) {
+        phys->world->addCollisionObject(col.get(), kGroupStatic, kMaskAll & ~kGroupStatic);
         mb->setBaseCollider(col.get());
       } else {
+        phys->world->addCollisionObject(col.get(), group,
+                                        robot ? kMaskAll & ~kGroupRobot : kMaskAll);
         mb->getLink(b).m_collider = col.get();
       }
       phys->colliders.push_back(std::move(col));
     }
-    // Limits, then motors bounded by the URDF efforts (impulse = force * dt).
     for (int b = 0; b < num_links; ++b) {
-      const Joint& joint = model.joints[layout.movable_joints[b]];
+      const Joint& joint = m.joints[lay.movable_joints[b]];
       if (std::isfinite(joint.lower) && std::isfinite(joint.upper)) {
         AddConstraint(std::make_unique<btMultiBodyJointLimitConstraint>(mb, b, joint.lower,
                                                                         joint.upper));
       }
     }
+    return owned;
+  }
+
+  void BuildArticulated() {
+    for (size_t i = 0; i < articulated.size(); ++i) {
+      const Articulation& a = articulated[i];
+      const ArticulatedSpec& as = spec.articulated[i];
+      auto mb = BuildMultiBody(a.model, a.layout, a.X_WB,
+                               kUserArticulatedBase + kUserArticulatedStride * static_cast<int>(i),
+                               false, as.friction);
+      // Coulomb joint friction: a velocity motor toward zero with a bounded force.
+      for (int b = 0; b < mb->getNumLinks(); ++b) {
+        if (as.joint_friction > 0) {
+          auto motor = std::make_unique<btMultiBodyJointMotor>(mb.get(), b, 0.0,
+                                                               as.joint_friction * dt);
+          AddConstraint(std::move(motor));
+        }
+      }
+      phys->articulated.push_back(std::move(mb));
+    }
+  }
+
+  void BuildRobot() {
+    phys->robot = BuildMultiBody(model, layout, core::Pose::Identity(), kUserRobotBase, true,
+                                 spec.control.link_friction);
+    btMultiBody* mb = phys->robot.get();
+    // Motors bounded by the URDF efforts (impulse = force * dt).
     for (int b : arm_bullet_links) phys->arm_motors.push_back(AddMotor(b));
     for (int b : finger_bullet_links) phys->finger_motors.push_back(AddMotor(b));
     // Mimic joints are coupled mechanically, as the RG2's linkage couples its fingers: the
@@ -469,6 +527,7 @@ struct World::Impl {
     BuildTable();
     BuildRobot();
     BuildObjects();
+    BuildArticulated();
     time = 0.0;
     SetArm(HomeQ());
     SetFingers(FingerOpenTarget(), 0.0);
@@ -512,6 +571,10 @@ struct World::Impl {
     btAlignedObjectArray<btVector3> scratch_m;
     phys->robot->forwardKinematics(scratch_q, scratch_m);
     phys->robot->updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
+    for (auto& a : phys->articulated) {
+      a->forwardKinematics(scratch_q, scratch_m);
+      a->updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
+    }
   }
 
   void StepPhysics(int n) {
@@ -552,10 +615,11 @@ struct World::Impl {
     ApplyTargets(q_cmd, Eigen::VectorXd::Zero(arm.dof()));
   }
 
-  core::Pose BodyPose(int body) const {
-    if (body < 0) return FromBt(phys->robot->getBaseWorldTransform());
+  core::Pose BodyPose(int body) const { return BodyPose(phys->robot.get(), body); }
+
+  static core::Pose BodyPose(const btMultiBody* mb, int body) {
+    if (body < 0) return FromBt(mb->getBaseWorldTransform());
     // Recompute from joint positions so the pose is exact and current.
-    const btMultiBody* mb = phys->robot.get();
     btTransform X;
     X.setOrigin(mb->localPosToWorld(body, btVector3(0, 0, 0)));
     X.setBasis(mb->localFrameToWorld(body, btMatrix3x3::getIdentity()));
@@ -577,6 +641,10 @@ struct World::Impl {
         const int b = u - kUserRobotBase;
         return u >= kUserRobotBase && u < kUserObjectBase &&
                b < static_cast<int>(layout.bodies.size()) && layout.bodies[b].gripper;
+      }
+      case BodyRef::Kind::kArticulated: {
+        const int lo = kUserArticulatedBase + kUserArticulatedStride * r.index;
+        return u >= lo && u < lo + kUserArticulatedStride;
       }
     }
     return false;
@@ -631,6 +699,47 @@ void World::SetArmPositions(const Eigen::VectorXd& q) {
 }
 
 int World::num_objects() const { return static_cast<int>(impl_->spec.objects.size()); }
+
+int World::num_articulated() const { return static_cast<int>(impl_->articulated.size()); }
+
+int World::ArticulatedIndex(const std::string& name) const {
+  for (int i = 0; i < num_articulated(); ++i) {
+    if (impl_->spec.articulated[i].name == name) return i;
+  }
+  throw InputError("no articulated object named '" + name + "'");
+}
+
+namespace {
+int BulletLinkOfJoint(const RobotModel& m, const RobotLayout& lay, const std::string& joint) {
+  const int j = m.JointIndex(joint);
+  for (size_t b = 0; b < lay.movable_joints.size(); ++b) {
+    if (lay.movable_joints[b] == j) return static_cast<int>(b);
+  }
+  throw InputError(m.source.string() + ": joint '" + joint + "' is not movable");
+}
+}  // namespace
+
+double World::ArticulatedJointPosition(int i, const std::string& joint) const {
+  const auto& a = impl_->articulated.at(i);
+  return impl_->phys->articulated[i]->getJointPos(BulletLinkOfJoint(a.model, a.layout, joint));
+}
+
+void World::SetArticulatedJointPosition(int i, const std::string& joint, double q) {
+  const auto& a = impl_->articulated.at(i);
+  btMultiBody* mb = impl_->phys->articulated[i].get();
+  const int b = BulletLinkOfJoint(a.model, a.layout, joint);
+  mb->setJointPos(b, q);
+  mb->setJointVel(b, 0.0);
+  impl_->SyncColliders();
+}
+
+core::Pose World::ArticulatedLinkPose(int i, const std::string& link) const {
+  const auto& a = impl_->articulated.at(i);
+  const auto& placement = a.layout.links[a.model.LinkIndex(link)];
+  return Impl::BodyPose(impl_->phys->articulated[i].get(), placement.body) * placement.X_BL;
+}
+
+const RobotModel& World::articulated_model(int i) const { return impl_->articulated.at(i).model; }
 
 int World::ObjectIndex(const std::string& name) const {
   for (int i = 0; i < num_objects(); ++i) {
@@ -715,7 +824,12 @@ core::Pose ReadPose(std::span<const double> s) {
 
 int World::state_size() const {
   const int n = static_cast<int>(impl_->layout.movable_joints.size());
-  return 1 + 2 * n + impl_->arm.dof() + kPoseSize + 1 + kObjectStateSize * num_objects();
+  int articulated = 0;
+  for (const auto& a : impl_->articulated) {
+    articulated += 2 * static_cast<int>(a.layout.movable_joints.size());
+  }
+  return 1 + 2 * n + impl_->arm.dof() + kPoseSize + 1 + kObjectStateSize * num_objects() +
+         articulated;
 }
 
 std::vector<double> World::GetState() const {
@@ -734,6 +848,10 @@ std::vector<double> World::GetState() const {
     PushPose(out, X.translation(), X.linear());
     const btVector3 v = o->getLinearVelocity(), w = o->getAngularVelocity();
     for (double x : {v.x(), v.y(), v.z(), w.x(), w.y(), w.z()}) out.push_back(x);
+  }
+  for (const auto& a : s.phys->articulated) {
+    for (int b = 0; b < a->getNumLinks(); ++b) out.push_back(a->getJointPos(b));
+    for (int b = 0; b < a->getNumLinks(); ++b) out.push_back(a->getJointVel(b));
   }
   return out;
 }
@@ -761,6 +879,10 @@ void World::SetState(std::span<const double> state) {
     o->setAngularVelocity(btVector3(state[i + 3], state[i + 4], state[i + 5]));
     s.phys->world->updateSingleAabb(o.get());
     i += 6;
+  }
+  for (auto& a : s.phys->articulated) {
+    for (int b = 0; b < a->getNumLinks(); ++b) a->setJointPos(b, state[i++]);
+    for (int b = 0; b < a->getNumLinks(); ++b) a->setJointVel(b, state[i++]);
   }
   s.ApplyTargets(s.q_cmd, Eigen::VectorXd::Zero(s.arm.dof()));
   s.SyncColliders();
@@ -800,6 +922,21 @@ core::VisualModel World::VisualModel() const {
       out.shapes.push_back(shape);
     }
   }
+  for (size_t i = 0; i < s.articulated.size(); ++i) {
+    for (const auto& link : s.articulated[i].model.links) {
+      for (const auto& v : link.visuals) {
+        core::VisualShape shape;
+        shape.kind = v.geometry.kind;
+        shape.size = v.geometry.size;
+        shape.mesh_path = v.geometry.mesh_path;
+        shape.mesh_scale = v.geometry.mesh_scale;
+        shape.rgba = v.rgba;
+        shape.segment_id = kFirstObjectSegment + num_objects() + static_cast<int>(i);
+        shape.name = s.spec.articulated[i].name + "/" + link.name;
+        out.shapes.push_back(shape);
+      }
+    }
+  }
   return out;
 }
 
@@ -818,6 +955,15 @@ core::VisualFrame World::VisualFrame() const {
   for (size_t i = 0; i < s.spec.objects.size(); ++i) {
     const core::Pose X_WO = ObjectPose(static_cast<int>(i));
     for (const auto& p : s.object_geometry[i].pieces) out.X_WS.push_back(X_WO * p.X_OP);
+  }
+  for (size_t i = 0; i < s.articulated.size(); ++i) {
+    const auto& a = s.articulated[i];
+    for (size_t l = 0; l < a.model.links.size(); ++l) {
+      const core::Pose X_WL =
+          Impl::BodyPose(s.phys->articulated[i].get(), a.layout.links[l].body) *
+          a.layout.links[l].X_BL;
+      for (const auto& v : a.model.links[l].visuals) out.X_WS.push_back(X_WL * v.X_LG);
+    }
   }
   return out;
 }

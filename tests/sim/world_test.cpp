@@ -224,3 +224,64 @@ TEST(WorldTest, PerStepDisplacementIsClippedByConfig) {
 
 }  // namespace
 }  // namespace axisbench::sim
+
+namespace axisbench::sim {
+namespace {
+
+WorldSpec CabinetScene(double cube_x) {
+  WorldSpec spec;
+  ArticulatedSpec cab;
+  cab.name = "cabinet";
+  cab.urdf = std::string(AXISBENCH_TEST_DATA_DIR) + "/sim/data/cabinet_test.urdf";
+  cab.xy = {0.7, 0.2};
+  spec.articulated = {cab};
+  ObjectSpec cube = Cube();
+  cube.xy = {cube_x, 0.2};
+  spec.objects = {cube};
+  return spec;
+}
+
+TEST(ArticulatedTest, MeshHullSupportsAnObjectAndTheDrawerSlides) {
+  constexpr double kRestTolerance = 0.002;  // m: hull margin plus contact penetration
+  World w(CabinetScene(0.7));
+  // Lift the cube above the cabinet (a 0.2 m tall mesh-collision box) and drop it.
+  core::Pose X = w.ObjectPose(0);
+  X.translation().z() = 0.3;
+  w.SetObjectPose(0, X);
+  w.StepPhysics(500);  // 1 s
+  EXPECT_NEAR(w.ObjectPose(0).translation().z(), 0.2 + 0.02, kRestTolerance);
+  EXPECT_TRUE(w.Touching(BodyRef::Object(0), BodyRef::Articulated(0)));
+
+  EXPECT_NEAR(w.ArticulatedJointPosition(0, "drawer_joint"), 0.0, 1e-9);
+  w.SetArticulatedJointPosition(0, "drawer_joint", 0.08);
+  const double before = w.ArticulatedLinkPose(0, "drawer").translation().x();
+  EXPECT_NEAR(before, 0.7 - 0.11 - 0.08, 1e-9);  // the drawer opens toward the robot (-x)
+  w.StepPhysics(50);
+  EXPECT_NEAR(w.ArticulatedJointPosition(0, "drawer_joint"), 0.08, 1e-6);  // stays where set
+}
+
+TEST(ArticulatedTest, StateIncludesArticulatedJoints) {
+  World w(CabinetScene(0.5));
+  w.SetArticulatedJointPosition(0, "drawer_joint", 0.05);
+  const auto state = w.GetState();
+  World other(CabinetScene(0.5));
+  other.SetState(state);
+  EXPECT_EQ(other.ArticulatedJointPosition(0, "drawer_joint"), 0.05);
+  EXPECT_EQ(other.GetState(), state);
+}
+
+TEST(ArticulatedTest, VisualSnapshotCoversEveryShapeOnce) {
+  World w(CabinetScene(0.5));
+  const auto model = w.VisualModel();
+  const auto frame = w.VisualFrame();
+  ASSERT_EQ(model.shapes.size(), frame.X_WS.size());
+  int cabinet_shapes = 0;
+  for (const auto& s : model.shapes) {
+    cabinet_shapes += s.segment_id == kFirstObjectSegment + 1;
+  }
+  EXPECT_EQ(cabinet_shapes, 2);
+  EXPECT_EQ(model.shapes.front().segment_id, kTableSegment);
+}
+
+}  // namespace
+}  // namespace axisbench::sim

@@ -52,12 +52,24 @@ struct ControlConfig {
   IkOptions ik;                            // per control step (seeded by the last target)
 };
 
+// A fixed-base URDF multibody standing on the table (a cabinet with a drawer, say).
+struct ArticulatedSpec {
+  std::string name;
+  std::filesystem::path urdf;  // resolved by ResolveResource; meshes collide as convex hulls
+  Eigen::Vector2d xy = Eigen::Vector2d(0.6, 0.0);  // base frame origin on the table top
+  double yaw = 0.0;            // rad about +z
+  double z = 0.0;              // base frame height above the table top, m
+  double friction = 0.8;       // contact friction of its links
+  double joint_friction = 1.0;  // Coulomb friction on every movable joint, N or N m
+};
+
 struct WorldSpec {
   std::filesystem::path robot_urdf = "robots/ur5e_rg2.urdf";  // resolved by ResolveResource
   PhysicsConfig physics;
   ControlConfig control;
   TableSpec table;
   std::vector<ObjectSpec> objects;
+  std::vector<ArticulatedSpec> articulated;
 };
 
 // [dx, dy, dz, droll, dpitch, dyaw, gripper]: TCP displacement (m) and rotation increment
@@ -66,16 +78,18 @@ using Action = Eigen::Matrix<double, 7, 1>;
 
 // Something that can touch something else.
 struct BodyRef {
-  enum class Kind { kTable, kObject, kRobotLink, kGripper };
+  enum class Kind { kTable, kObject, kRobotLink, kGripper, kArticulated };
   Kind kind = Kind::kTable;
   int index = -1;  // object index or robot link index (model.links)
   static BodyRef Table() { return {Kind::kTable, -1}; }
   static BodyRef Object(int i) { return {Kind::kObject, i}; }
   static BodyRef RobotLink(int i) { return {Kind::kRobotLink, i}; }
   static BodyRef Gripper() { return {Kind::kGripper, -1}; }  // any link of the gripper
+  static BodyRef Articulated(int i) { return {Kind::kArticulated, i}; }  // any of its links
 };
 
-// Segmentation ids used in VisualModel(): 1 table, 2 robot, 3 + i object i.
+// Segmentation ids used in VisualModel(): 1 table, 2 robot, 3 + i object i, then one per
+// articulated object (3 + num_objects + i).
 inline constexpr int kTableSegment = 1;
 inline constexpr int kRobotSegment = 2;
 inline constexpr int kFirstObjectSegment = 3;
@@ -126,6 +140,14 @@ class World {
   Eigen::Vector3d ObjectLinearVelocity(int i) const;
   void SetObjectPose(int i, const core::Pose& X_WO);  // zero velocity
   const ObjectGeometry& object_geometry(int i) const;
+
+  // Articulated objects.
+  int num_articulated() const;
+  int ArticulatedIndex(const std::string& name) const;  // throws InputError if unknown
+  double ArticulatedJointPosition(int i, const std::string& joint) const;  // rad or m
+  void SetArticulatedJointPosition(int i, const std::string& joint, double q);  // zero velocity
+  core::Pose ArticulatedLinkPose(int i, const std::string& link) const;
+  const RobotModel& articulated_model(int i) const;
 
   // True if a and b have a contact point closer than `distance` (m, negative = penetrating).
   bool Touching(BodyRef a, BodyRef b, double distance = 1e-3) const;
