@@ -11,5 +11,6 @@ void RegisterInfo(CLI::App& app);
 void RegisterGraspDemo(CLI::App& app);
 // `bench` is a group; each benchmark adds itself under it.
 void RegisterBenchPhysics(CLI::App& bench);
+void RegisterBenchRender(CLI::App& bench);
 
 }  // namespace axisbench::app

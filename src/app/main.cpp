@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   CLI::App* bench = app.add_subcommand("bench", "measure one stage on this machine");
   bench->require_subcommand(1);
   axisbench::app::RegisterBenchPhysics(*bench);
+  axisbench::app::RegisterBenchRender(*bench);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -6,7 +6,6 @@
 #include <vector>
 
 namespace axisbench::sim {
-namespace {
 
 WorldSpec BenchScene(const PhysicsConfig& physics) {
   WorldSpec spec;
@@ -28,7 +27,10 @@ WorldSpec BenchScene(const PhysicsConfig& physics) {
   return spec;
 }
 
-// A circle of 6 cm radius in 40 control steps, descending onto the cube every other lap.
+namespace {
+
+}  // namespace
+
 Action BenchAction(int step) {
   const double w = 2 * M_PI / 40;
   Action a = Action::Zero();
@@ -38,8 +40,6 @@ Action BenchAction(int step) {
   a[6] = (step / 20) % 2 == 0 ? -1.0 : 1.0;
   return a;
 }
-
-}  // namespace
 
 PhysicsBenchResult BenchPhysics(const PhysicsBenchOptions& options) {
   World world(BenchScene(options.physics));

@@ -503,7 +503,11 @@ struct World::Impl {
       info.m_spinningFriction = o.spinning_friction;
       info.m_restitution = o.restitution;
       auto body = std::make_unique<btRigidBody>(info);
-      body->setActivationState(DISABLE_DEACTIVATION);
+      // Objects at rest sleep (the solver skips them) until something touches them; the
+      // thresholds are low enough that nothing visibly moving is frozen. Sleep state is part
+      // of GetState, so restores stay exact.
+      body->setSleepingThresholds(spec.physics.sleep_linear_velocity,
+                                  spec.physics.sleep_angular_velocity);
       body->setCollisionFlags(body->getCollisionFlags() | btCollisionObject::CF_HAS_FRICTION_ANCHOR);
       body->setUserIndex(kUserObjectBase + static_cast<int>(i));
       const int group = o.fixed ? kGroupStatic : kGroupObject;
@@ -762,6 +766,7 @@ void World::SetObjectPose(int i, const core::Pose& X_WO) {
   body->setLinearVelocity(btVector3(0, 0, 0));
   body->setAngularVelocity(btVector3(0, 0, 0));
   body->clearForces();
+  body->activate(true);
   impl_->phys->world->updateSingleAabb(body);
 }
 
@@ -799,11 +804,12 @@ bool World::Touching(BodyRef a, BodyRef b, double distance) const {
 
 // State layout: [time, q (movable joints in Bullet link order), qd (same), q_cmd (arm dof),
 // tcp target (xyz, rotation matrix row-major), finger target, per object: xyz, rotation matrix
-// row-major, linear velocity, angular velocity]. Rotations are stored as matrices (what Bullet
-// and the controller hold), so a round trip is exact.
+// row-major, linear velocity, angular velocity, activation state, deactivation time; per
+// articulated object: q, qd]. Rotations are stored as matrices (what Bullet and the controller
+// hold), so a round trip is exact.
 namespace {
 constexpr int kPoseSize = 12;
-constexpr int kObjectStateSize = kPoseSize + 6;
+constexpr int kObjectStateSize = kPoseSize + 6 + 2;  // + activation state, deactivation time
 
 void PushPose(std::vector<double>& out, const Eigen::Vector3d& p, const Eigen::Matrix3d& R) {
   for (int k = 0; k < 3; ++k) out.push_back(p[k]);
@@ -848,6 +854,8 @@ std::vector<double> World::GetState() const {
     PushPose(out, X.translation(), X.linear());
     const btVector3 v = o->getLinearVelocity(), w = o->getAngularVelocity();
     for (double x : {v.x(), v.y(), v.z(), w.x(), w.y(), w.z()}) out.push_back(x);
+    out.push_back(o->getActivationState());
+    out.push_back(o->getDeactivationTime());
   }
   for (const auto& a : s.phys->articulated) {
     for (int b = 0; b < a->getNumLinks(); ++b) out.push_back(a->getJointPos(b));
@@ -877,8 +885,10 @@ void World::SetState(std::span<const double> state) {
     i += kPoseSize;
     o->setLinearVelocity(btVector3(state[i], state[i + 1], state[i + 2]));
     o->setAngularVelocity(btVector3(state[i + 3], state[i + 4], state[i + 5]));
+    o->forceActivationState(static_cast<int>(state[i + 6]));
+    o->setDeactivationTime(state[i + 7]);
     s.phys->world->updateSingleAabb(o.get());
-    i += 6;
+    i += 8;
   }
   for (auto& a : s.phys->articulated) {
     for (int b = 0; b < a->getNumLinks(); ++b) a->setJointPos(b, state[i++]);

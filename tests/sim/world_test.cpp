@@ -118,6 +118,20 @@ void ExpectGraspHolds(const ObjectSpec& object) {
 TEST(WorldTest, CubeGraspHoldsWhileLiftedAndFallsWhenOpened) { ExpectGraspHolds(Cube()); }
 TEST(WorldTest, CylinderGraspHoldsWhileLiftedAndFallsWhenOpened) { ExpectGraspHolds(Cylinder()); }
 
+TEST(WorldTest, ObjectAsleepAfterRestingWakesWhenGrasped) {
+  World w(SceneWith({Cube()}));
+  HoldFor(w, 40, -1.0);  // 4 s at rest: past the 2 s sleep delay
+  const auto before = w.GetState();
+  const GraspLiftReport r = RunGraspLift(w, 0);
+  EXPECT_NEAR(r.lifted, 0.20, kLiftTolerance);
+  // The restored sleeping state continues as the original did (a restore starts from cold
+  // contact caches, so agreement is physical, not bitwise).
+  constexpr double kColdRestartTolerance = 1e-6;  // m
+  World other(SceneWith({Cube()}));
+  other.SetState(before);
+  EXPECT_NEAR(RunGraspLift(other, 0).lifted, r.lifted, kColdRestartTolerance);
+}
+
 TEST(WorldTest, OpenGripperDoesNotLift) {
   World w(SceneWith({Cube()}));
   const Eigen::Vector3d p0 = w.ObjectPose(0).translation();

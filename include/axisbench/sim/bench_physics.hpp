@@ -20,6 +20,13 @@ struct PhysicsBenchResult {
   PhysicsBenchOptions options;
 };
 
+// The benchmark scene: robot, table, a cube, a cylinder and a bowl.
+WorldSpec BenchScene(const PhysicsConfig& physics = {});
+
+// Action `step` of the benchmark motion: a 6 cm TCP circle every 40 control steps, descending
+// and rising on alternate laps, the gripper closing and opening every 20 steps.
+Action BenchAction(int step);
+
 // Runs a scripted motion (a TCP circle with the gripper opening and closing) on one thread.
 PhysicsBenchResult BenchPhysics(const PhysicsBenchOptions& options = {});
 

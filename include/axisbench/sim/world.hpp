@@ -24,6 +24,9 @@ struct PhysicsConfig {
   double control_hz = 10.0;   // policy action rate; physics_hz / control_hz must be an integer
   int solver_iterations = 50;
   double gravity = 9.81;  // m/s^2 along -z
+  // An object slower than both for 2 s sleeps until touched (m/s, rad/s).
+  double sleep_linear_velocity = 0.005;
+  double sleep_angular_velocity = 0.02;
 };
 
 struct TableSpec {
