@@ -7,4 +7,8 @@ bash "$root/scripts/build.sh"
 export AXISBENCH_ROOT="$root"
 ab="$build/src/app/axisbench"
 "$ab" info
-"$ab" grasp-demo
+"$ab" grasp-demo --object box
+"$ab" grasp-demo --object cylinder
+"$ab" bench physics
+LP_NUM_THREADS=1 "$ab" bench render
+"$ab" bench policy

@@ -12,5 +12,6 @@ void RegisterGraspDemo(CLI::App& app);
 // `bench` is a group; each benchmark adds itself under it.
 void RegisterBenchPhysics(CLI::App& bench);
 void RegisterBenchRender(CLI::App& bench);
+void RegisterBenchPolicy(CLI::App& bench);
 
 }  // namespace axisbench::app

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   bench->require_subcommand(1);
   axisbench::app::RegisterBenchPhysics(*bench);
   axisbench::app::RegisterBenchRender(*bench);
+  axisbench::app::RegisterBenchPolicy(*bench);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,55 @@
+// `axisbench bench policy`: the harness's own cost per policy query.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "axisbench/policy/bench.hpp"
+#include "commands.hpp"
+
+namespace axisbench::app {
+
+void RegisterBenchPolicy(CLI::App& bench) {
+  auto* cmd = bench.add_subcommand(
+      "policy", "cost per query of a two-view observation with cues (zero server by default)");
+  auto opts = std::make_shared<policy::PolicyBenchOptions>();
+  auto json = std::make_shared<bool>(false);
+  cmd->add_flag("--json", *json, "print one JSON object");
+  cmd->add_option("--policy", opts->url, "ws://HOST:PORT of a server (default: start the zero server)");
+  cmd->add_option("--size", opts->image_size, "image side, pixels")->check(CLI::Range(8, 4096));
+  cmd->add_option("--repeats", opts->repeats, "queries timed (the median is reported)")
+      ->check(CLI::PositiveNumber);
+  cmd->callback([opts, json] {
+    const policy::PolicyBenchResult r = policy::BenchPolicyQuery(*opts);
+    const double client_ms = r.encode_ms + r.reply_decode_ms;
+    if (*json) {
+      nlohmann::json j = {{"benchmark", "policy"},
+                          {"query_overhead_ms", r.query_overhead_ms},
+                          {"client_codec_ms", client_ms},
+                          {"encode_ms", r.encode_ms},
+                          {"reply_decode_ms", r.reply_decode_ms},
+                          {"round_trip_ms", r.round_trip_ms},
+                          {"server_infer_ms", r.server_infer_ms},
+                          {"server_unpack_ms", r.server_unpack_ms},
+                          {"settings",
+                           {{"image_size", opts->image_size},
+                            {"views", opts->views},
+                            {"cues", opts->cues},
+                            {"request_bytes", r.request_bytes},
+                            {"repeats", r.repeats},
+                            {"url", r.url}}}};
+      std::cout << j.dump() << "\n";
+      return;
+    }
+    std::printf("policy benchmark (%d views %d² + cues, %zu bytes per request, %s, median of %d)\n",
+                opts->views, opts->image_size, r.request_bytes, r.url.c_str(), r.repeats);
+    std::printf("  query overhead    %8.3f ms  (round trip + codec - server compute)\n"
+                "  client codec      %8.3f ms  (encode %.3f + reply decode %.3f)\n"
+                "  round trip        %8.3f ms  (server unpack %.3f, infer %.3f)\n",
+                r.query_overhead_ms, client_ms, r.encode_ms, r.reply_decode_ms, r.round_trip_ms,
+                r.server_unpack_ms, r.server_infer_ms);
+  });
+}
+
+}  // namespace axisbench::app
