@@ -15,7 +15,7 @@
   Gripper: two prismatic fingers along the flange y axis, the right one a mimic of the left;
   each finger moves 0..55 mm (opening 0..110 mm) with 40 N. The tcp frame lies centred
   between the finger pads, 125 mm from the flange. wrist_camera follows the OpenCV optical
-  convention (z forward, x right, y down) and looks at the fingertips.
+  convention (z forward, x right, y down), beside the gripper body, looking past the fingertips.
   Geometry: primitives only (collision = visual shapes).
 -->
 <robot name="ur5e_rg2">
@@ -182,7 +182,7 @@
 
   <joint name="wrist_camera_joint" type="fixed">
     <parent link="gripper_base"/><child link="wrist_camera"/>
-    <origin xyz="0.07 0 0.03" rpy="-0.6350267353903138 0 1.5707963267948966"/>
+    <origin xyz="0.075 0 0.065" rpy="-0.5070985043923368 0 1.5707963267948966"/>
   </joint>
   <link name="wrist_camera"/>
 </robot>
