@@ -152,7 +152,56 @@ class NoisePolicy(BasePolicy):
         self.rng = np.random.default_rng(self.seed)
 
 
-POLICIES = {cls.name: cls for cls in (ZeroPolicy, NoisePolicy)}
+class OraclePolicy(BasePolicy):
+    """Reaches the object named --target from the privileged keys that `axisbench eval
+    --privileged` adds ("privileged/<target>_pos"), with the TCP position from
+    "observation/state": above it, down to its centre + --grasp-dz, close, lift by --lift.
+    Stateless (each reply follows from the observation), so it needs no reset."""
+
+    name = "oracle"
+    approach = 0.10      # m above the grasp point before descending
+    max_step = 0.02      # m per action
+    xy_tolerance = 0.004
+    z_tolerance = 0.004
+    closed_below = 0.098  # m finger opening: the gripper has closed on something
+
+    def __init__(self, args):
+        super().__init__(args)
+        self.target = args.target
+        self.grasp_dz = args.grasp_dz
+        self.lift = args.lift
+
+    def infer(self, obs):
+        key = f"privileged/{self.target}_pos"
+        if key not in obs:
+            raise KeyError(f"oracle needs {key}: run axisbench eval with --privileged")
+        state = np.asarray(obs["observation/state"], dtype=np.float64)
+        tcp, opening = state[:3], state[6] + state[7]
+        grasp = np.asarray(obs[key], dtype=np.float64) + [0.0, 0.0, self.grasp_dz]
+        above = grasp + [0.0, 0.0, self.approach]
+        gripper = -1.0
+        xy_error = np.linalg.norm(tcp[:2] - grasp[:2])
+        if opening < self.closed_below and tcp[2] < grasp[2] + self.approach:
+            goal, gripper = grasp + [0.0, 0.0, self.lift], 1.0  # holding: lift
+        elif xy_error > self.xy_tolerance:
+            # Travel at the approach height; rise first if below it.
+            goal = above if tcp[2] >= above[2] - 0.02 else np.array([tcp[0], tcp[1], above[2]])
+        elif abs(tcp[2] - grasp[2]) > self.z_tolerance:
+            goal = grasp
+        else:
+            goal, gripper = grasp, 1.0
+        delta = goal - tcp
+        norm = np.linalg.norm(delta)
+        if norm > self.max_step:
+            delta *= self.max_step / norm
+        action = np.zeros(self.action_dim, dtype=np.float32)
+        action[:3] = delta
+        action[-1] = gripper
+        shape = self.action_shape()
+        return {"actions": np.broadcast_to(action, shape).astype(np.float32)}
+
+
+POLICIES = {cls.name: cls for cls in (ZeroPolicy, NoisePolicy, OraclePolicy)}
 
 # ------------------------------------------------------------------------------------------
 # faults (testing aids)
@@ -325,6 +374,10 @@ Every reply carries "request_index", the request's number.""")
     p.add_argument("--port", type=int, default=8000, help="0: the system picks a free port")
     p.add_argument("--seed", type=int, default=0, help="noise: random seed")
     p.add_argument("--scale", type=float, default=0.01, help="noise: stddev of displacements")
+    p.add_argument("--target", default="bowl", help="oracle: the object to reach")
+    p.add_argument("--grasp-dz", type=float, default=0.005,
+                   help="oracle: grasp height above the object's centre, m")
+    p.add_argument("--lift", type=float, default=0.15, help="oracle: lift after closing, m")
     p.add_argument("--action-dim", type=int, default=7)
     p.add_argument("--chunk", type=int, default=None,
                    help="reply with H actions, shape (H, action_dim); default one, (action_dim,)")

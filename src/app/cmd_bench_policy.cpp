@@ -5,6 +5,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "axisbench/eval/bench_closed_loop.hpp"
 #include "axisbench/policy/bench.hpp"
 #include "commands.hpp"
 
@@ -20,8 +21,19 @@ void RegisterBenchPolicy(CLI::App& bench) {
   cmd->add_option("--size", opts->image_size, "image side, pixels")->check(CLI::Range(8, 4096));
   cmd->add_option("--repeats", opts->repeats, "queries timed (the median is reported)")
       ->check(CLI::PositiveNumber);
-  cmd->callback([opts, json] {
+  auto loop = std::make_shared<eval::ClosedLoopBenchOptions>();
+  cmd->add_option("--loop-episodes", loop->episodes, "closed-loop episodes per worker count")
+      ->check(CLI::PositiveNumber);
+  cmd->callback([opts, json, loop] {
     const policy::PolicyBenchResult r = policy::BenchPolicyQuery(*opts);
+    const auto rows = eval::BenchClosedLoop(*loop);
+    nlohmann::json loop_json = nlohmann::json::array();
+    for (const auto& row : rows) {
+      loop_json.push_back({{"workers", row.workers},
+                           {"control_steps_per_s", row.control_steps_per_s},
+                           {"control_steps_per_s_per_worker", row.control_steps_per_s_per_worker},
+                           {"steps", row.steps}});
+    }
     const double client_ms = r.encode_ms + r.reply_decode_ms;
     if (*json) {
       nlohmann::json j = {{"benchmark", "policy"},
@@ -32,6 +44,8 @@ void RegisterBenchPolicy(CLI::App& bench) {
                           {"round_trip_ms", r.round_trip_ms},
                           {"server_infer_ms", r.server_infer_ms},
                           {"server_unpack_ms", r.server_unpack_ms},
+                          {"control_steps_per_s", rows.front().control_steps_per_s},
+                          {"closed_loop", loop_json},
                           {"settings",
                            {{"image_size", opts->image_size},
                             {"views", opts->views},
@@ -49,6 +63,12 @@ void RegisterBenchPolicy(CLI::App& bench) {
                 "  round trip        %8.3f ms  (server unpack %.3f, infer %.3f)\n",
                 r.query_overhead_ms, client_ms, r.encode_ms, r.reply_decode_ms, r.round_trip_ms,
                 r.server_unpack_ms, r.server_infer_ms);
+    std::printf("closed loop (%s, zero server, both views + cues, %d episodes x %d steps):\n",
+                loop->task.c_str(), loop->episodes, loop->max_steps);
+    for (const auto& row : rows) {
+      std::printf("  workers %d: %8.1f control steps/s (%.1f per worker)\n", row.workers,
+                  row.control_steps_per_s, row.control_steps_per_s_per_worker);
+    }
   });
 }
 

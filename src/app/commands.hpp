@@ -9,6 +9,9 @@ namespace axisbench::app {
 
 void RegisterInfo(CLI::App& app);
 void RegisterGraspDemo(CLI::App& app);
+void RegisterRender(CLI::App& app);
+void RegisterEval(CLI::App& app);
+void RegisterReport(CLI::App& app);
 // `bench` is a group; each benchmark adds itself under it.
 void RegisterBenchPhysics(CLI::App& bench);
 void RegisterBenchRender(CLI::App& bench);

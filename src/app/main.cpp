@@ -13,6 +13,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   axisbench::app::RegisterInfo(app);
   axisbench::app::RegisterGraspDemo(app);
+  axisbench::app::RegisterRender(app);
+  axisbench::app::RegisterEval(app);
+  axisbench::app::RegisterReport(app);
   CLI::App* bench = app.add_subcommand("bench", "measure one stage on this machine");
   bench->require_subcommand(1);
   axisbench::app::RegisterBenchPhysics(*bench);

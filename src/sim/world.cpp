@@ -245,7 +245,9 @@ struct World::Impl {
   double time = 0.0;
   Eigen::VectorXd q_cmd;  // arm joint targets at the end of the last control period
   core::Pose tcp_target = core::Pose::Identity();
-  double finger_target = 0.0;
+  double finger_target = 0.0;  // the commanded master finger position (from the action)
+  double finger_cmd = 0.0;     // what the motors track: follows the target at the joint's
+                               // URDF speed limit, so a close command squeezes, not slams
 
   explicit Impl(WorldSpec s)
       : spec(std::move(s)),
@@ -535,7 +537,7 @@ struct World::Impl {
     time = 0.0;
     SetArm(HomeQ());
     SetFingers(FingerOpenTarget(), 0.0);
-    finger_target = FingerOpenTarget();
+    finger_target = finger_cmd = FingerOpenTarget();
     ApplyTargets(q_cmd, Eigen::VectorXd::Zero(arm.dof()));
     SyncColliders();
   }
@@ -563,7 +565,7 @@ struct World::Impl {
       phys->arm_motors[k]->setVelocityTarget(qd[k], c.motor_velocity_gain);
     }
     for (size_t k = 0; k < finger_joints.size(); ++k) {
-      phys->finger_motors[k]->setPositionTarget(MimicTarget(finger_joints[k], finger_target),
+      phys->finger_motors[k]->setPositionTarget(MimicTarget(finger_joints[k], finger_cmd),
                                                 c.motor_position_gain);
       phys->finger_motors[k]->setVelocityTarget(0.0, c.motor_velocity_gain);
     }
@@ -610,8 +612,10 @@ struct World::Impl {
     const Joint& finger = model.joints[finger_joint];
     finger_target = finger.lower + (finger.upper - finger.lower) * (1.0 - g) / 2.0;
     const Eigen::VectorXd qd = (q_new - q_cmd) / period;
+    const double finger_step = finger.velocity * dt;
     for (int s = 1; s <= substeps; ++s) {
       const double f = static_cast<double>(s) / substeps;
+      finger_cmd += std::clamp(finger_target - finger_cmd, -finger_step, finger_step);
       ApplyTargets(q_cmd + f * (q_new - q_cmd), qd);
       StepPhysics(1);
     }
@@ -803,10 +807,10 @@ bool World::Touching(BodyRef a, BodyRef b, double distance) const {
 }
 
 // State layout: [time, q (movable joints in Bullet link order), qd (same), q_cmd (arm dof),
-// tcp target (xyz, rotation matrix row-major), finger target, per object: xyz, rotation matrix
-// row-major, linear velocity, angular velocity, activation state, deactivation time; per
-// articulated object: q, qd]. Rotations are stored as matrices (what Bullet and the controller
-// hold), so a round trip is exact.
+// tcp target (xyz, rotation matrix row-major), finger target and command, per object: xyz,
+// rotation matrix row-major, linear velocity, angular velocity, activation state, deactivation
+// time; per articulated object: q, qd]. Rotations are stored as matrices (what Bullet and the
+// controller hold), so a round trip is exact.
 namespace {
 constexpr int kPoseSize = 12;
 constexpr int kObjectStateSize = kPoseSize + 6 + 2;  // + activation state, deactivation time
@@ -834,7 +838,7 @@ int World::state_size() const {
   for (const auto& a : impl_->articulated) {
     articulated += 2 * static_cast<int>(a.layout.movable_joints.size());
   }
-  return 1 + 2 * n + impl_->arm.dof() + kPoseSize + 1 + kObjectStateSize * num_objects() +
+  return 1 + 2 * n + impl_->arm.dof() + kPoseSize + 2 + kObjectStateSize * num_objects() +
          articulated;
 }
 
@@ -849,6 +853,7 @@ std::vector<double> World::GetState() const {
   for (int k = 0; k < s.arm.dof(); ++k) out.push_back(s.q_cmd[k]);
   PushPose(out, s.tcp_target.translation(), s.tcp_target.linear());
   out.push_back(s.finger_target);
+  out.push_back(s.finger_cmd);
   for (const auto& o : s.phys->objects) {
     const core::Pose X = FromBt(o->getWorldTransform());
     PushPose(out, X.translation(), X.linear());
@@ -880,6 +885,7 @@ void World::SetState(std::span<const double> state) {
   s.tcp_target = ReadPose(state.subspan(i, kPoseSize));
   i += kPoseSize;
   s.finger_target = state[i++];
+  s.finger_cmd = state[i++];
   for (auto& o : s.phys->objects) {
     o->setWorldTransform(ToBt(ReadPose(state.subspan(i, kPoseSize))));
     i += kPoseSize;

@@ -218,6 +218,21 @@ TEST(WorldTest, SameActionsGiveBitIdenticalStatesAcrossProcesses) {
   EXPECT_EQ(a, here);
 }
 
+TEST(WorldTest, FingersCloseNoFasterThanTheirSpeedLimit) {
+  constexpr double kSpeedLimit = 0.15;  // m/s, the finger joints' URDF velocity
+  constexpr double kStepTol = 1e-6;     // m
+  World w(SceneWith({}));
+  Action close = Action::Zero();
+  close[6] = 1.0;
+  const double before = w.FingerPositions().x();
+  w.Step(close);
+  const double moved = before - w.FingerPositions().x();
+  EXPECT_GT(moved, 0.5 * kSpeedLimit * w.control_period());
+  EXPECT_LT(moved, kSpeedLimit * w.control_period() + kStepTol);
+  HoldFor(w, 5, 1.0);  // 0.5 s more: fully closed
+  EXPECT_NEAR(w.FingerPositions().x(), 0.0, 1e-4);
+}
+
 TEST(WorldTest, NonFiniteActionIsRefused) {
   World w(SceneWith({}));
   Action a = Action::Zero();

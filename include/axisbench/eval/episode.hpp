@@ -1,0 +1,65 @@
+#pragma once
+// One closed-loop episode: observe, ask the policy, execute its actions through the world's
+// action interface, check success; and the in-process expert policy.
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "axisbench/eval/observer.hpp"
+#include "axisbench/policy/policy.hpp"
+#include "axisbench/sim/world.hpp"
+#include "axisbench/task/expert.hpp"
+#include "axisbench/task/task_spec.hpp"
+
+namespace axisbench::eval {
+
+struct EpisodeOptions {
+  int max_steps = -1;           // control steps; -1: the task's max_steps
+  int replan_steps = 0;         // actions of a chunk executed before asking again; 0: all
+  bool stop_at_success = true;  // end at the first step the success predicate holds
+  bool render = true;           // false: frames carry no images (policies that need none)
+};
+
+struct EpisodeStats {
+  bool success = false;
+  int steps = 0;          // control steps executed
+  int success_step = -1;  // steps executed when success was first reported, -1 if never
+  std::string error;      // non-empty if the episode ended by an error (policy, action)
+  int queries = 0;        // policy calls
+  std::vector<double> latency_ms;  // per policy call, wall clock
+  double wall_s = 0.0;
+};
+
+// Called before each executed action with the world as the policy saw it and the frame.
+using StepCallback =
+    std::function<void(const sim::World& world, const Frame& frame, const sim::Action& action)>;
+
+// Runs one episode from the world's current state (the caller resets and places it, and calls
+// observer.SetEpisode). A policy failure (server error, timeout, malformed or non-finite
+// actions) ends the episode with `error` set; it is not thrown.
+EpisodeStats RunEpisode(sim::World& world, Observer& observer, policy::Policy& policy,
+                        const task::TaskSpec& task, const EpisodeOptions& options = {},
+                        const StepCallback& on_step = {});
+
+// The scripted expert as a policy: reads the privileged state of `world` (which must outlive
+// it) and answers one action per call; the observation is ignored.
+class ExpertPolicy : public policy::Policy {
+ public:
+  ExpertPolicy(const task::TaskSpec& task, const sim::World& world, uint64_t seed);
+  policy::ActionChunk Act(const policy::Observation& observation) override;
+  void Reset() override;
+  const policy::Map& metadata() const override { return metadata_; }
+  const task::Expert& expert() const { return *expert_; }
+  bool needs_observation() const { return false; }
+
+ private:
+  const task::TaskSpec* task_;
+  const sim::World* world_;
+  uint64_t seed_;
+  std::unique_ptr<task::Expert> expert_;
+  policy::Map metadata_;
+};
+
+}  // namespace axisbench::eval

@@ -1,0 +1,46 @@
+#pragma once
+// `axisbench eval`: runs a sweep's episodes against a policy server, appending one JSON line
+// per finished episode to DIR/episodes.jsonl (flushed as it ends). A rerun with the same DIR
+// keeps the finished episodes, drops those that ended in an error and runs what is missing,
+// so an interrupted sweep loses nothing and every episode appears exactly once.
+
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include "axisbench/core/json.hpp"
+#include "axisbench/eval/sweep.hpp"
+
+namespace axisbench::eval {
+
+struct EvalOptions {
+  std::filesystem::path task, sweep, out;
+  std::string policy_url;  // ws://HOST:PORT
+  int workers = 1;         // processes, each with its own world, EGL context and connection
+  Shard shard;
+  int limit = -1;  // run at most this many of the missing episodes (-1: all)
+  double connect_timeout_s = 30.0;
+  double request_timeout_s = 30.0;
+  int max_consecutive_errors = 3;  // a worker stops after this many error episodes in a row
+  bool progress = true;            // a live progress line on stderr
+  bool privileged = false;         // add privileged/* keys (overrides the sweep's setting)
+};
+
+struct EvalSummary {
+  int total = 0;          // episodes of this shard
+  int already_done = 0;   // found in episodes.jsonl at start
+  int ran = 0;            // run now
+  int successes = 0;      // over every recorded episode of the shard
+  int errors = 0;         // of those run now
+  bool stopped = false;   // a worker gave up (consecutive errors, e.g. the server is gone)
+  std::string stop_reason;
+};
+
+// Runs the evaluation, then writes DIR/report.json and the heatmaps (WriteReport). Throws
+// InputError for bad task, sweep or options; Error when stopped early (after recording).
+EvalSummary RunEvaluation(const EvalOptions& options);
+
+// The finished-episode records of a run directory (a truncated last line is ignored).
+std::vector<core::Json> ReadEpisodes(const std::filesystem::path& dir);
+
+}  // namespace axisbench::eval

@@ -1,0 +1,118 @@
+#pragma once
+// The scripted expert: a phase machine that reads privileged world state (object and handle
+// poses, the TCP) and emits one 7-float action per control step, so its demonstrations take
+// exactly the path a policy's actions take (World::Step).
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "axisbench/core/rng.hpp"
+#include "axisbench/sim/world.hpp"
+#include "axisbench/task/task_spec.hpp"
+
+namespace axisbench::task {
+
+// One episode's expert. What it does follows from the task's success predicate:
+// - contact, lift:  approach -> descend -> close -> lift -> hold;
+// - place:          approach -> descend -> close -> lift -> carry -> lower -> release ->
+//                   retreat -> finished;
+// - joint (drawer): approach (above the handle) -> descend (fingers around the handle) ->
+//                   close -> pull (along the handle link's +x) -> hold.
+// Each motion phase servoes the commanded TCP target toward a waypoint in straight lines of at
+// most max_step (fine_step near objects) per step, holding the orientation the episode began
+// with (turned about z first with align_yaw), and ends when target and measured TCP are within
+// reach_tolerance of it (or the target is and settle_steps have passed). Waypoints before the
+// grasp follow the object's current pose; the place waypoints keep the object-in-hand offset
+// measured at the end of the lift. The fingers stay at pregrasp_opening until closing, and the
+// close ramps the command to closed over close_steps. A phase that takes more than
+// max_phase_steps ends the expert as failed.
+// With noise_std / rotation_noise_std > 0, Gaussian noise from the seeded generator is added to
+// every action's translation / rotation components; the plan itself is noise-free and the
+// next action undoes the previous step's noise.
+class Expert {
+ public:
+  enum class Phase {
+    kApproach,
+    kDescend,
+    kClose,
+    kLift,
+    kCarry,
+    kLower,
+    kRelease,
+    kRetreat,
+    kPull,
+    kHold,      // done, gripper closed, holding still (contact, lift, joint tasks)
+    kFinished,  // done, gripper open, holding still (place tasks)
+    kFailed,    // done: a phase ran out of steps; gripper open, holding still
+  };
+
+  // `task` must outlive the expert. The same (task, seed, world states) give the same actions.
+  Expert(const TaskSpec& task, uint64_t seed);
+
+  // The action for the world's current state; advances the phase machine. Call once per
+  // control step, then World::Step with the result.
+  sim::Action Act(const sim::World& world);
+
+  bool done() const;  // in kHold, kFinished or kFailed
+  bool failed() const { return phase_ == Phase::kFailed; }
+  Phase phase() const { return phase_; }
+  int steps() const { return steps_; }  // Act calls so far
+  // One line per phase change: "step 12: descend -> close, TCP at (0.512, 0.100, 0.028)".
+  const std::vector<std::string>& log() const { return log_; }
+
+  static const char* PhaseName(Phase phase);
+
+ private:
+  struct Goal {
+    Eigen::Vector3d p_W;  // TCP waypoint, m
+    double step;          // m per control step
+    double gripper;       // command in [-1, 1]
+  };
+  Goal CurrentGoal(const sim::World& world) const;
+  core::Pose GraspFrame(const sim::World& world) const;  // object body frame or handle link
+  Eigen::Vector3d GraspPoint(const sim::World& world) const;
+  void Enter(Phase next, const sim::World& world);
+  bool Reached(const sim::World& world, const Goal& goal);
+  Phase NextAfter(Phase phase) const;
+
+  const TaskSpec* task_;
+  core::Rng rng_;
+  Phase phase_ = Phase::kApproach;
+  int steps_ = 0;
+  int phase_steps_ = 0;    // steps spent in the current phase
+  int settled_steps_ = 0;  // steps the commanded target has sat on the waypoint
+  bool started_ = false;
+  Eigen::Matrix3d R_W_hold_ = Eigen::Matrix3d::Identity();         // TCP orientation to hold
+  Eigen::Vector3d p_W_nominal_ = Eigen::Vector3d::Zero();          // noise-free commanded TCP, m
+  Eigen::Vector3d p_W_grasp_ = Eigen::Vector3d::Zero();            // TCP waypoint where it closed
+  Eigen::Vector3d p_W_hold_ = Eigen::Vector3d::Zero();             // waypoint of hold/finish phases
+  Eigen::Vector3d p_W_place_ = Eigen::Vector3d::Zero();            // TCP waypoint at release
+  Eigen::Vector3d pull_axis_W_ = Eigen::Vector3d::UnitX();         // handle +x at the grasp
+  double pregrasp_command_ = -1.0;                                 // gripper command before closing
+  Eigen::Vector2d tcp_minus_object_xy_ = Eigen::Vector2d::Zero();  // held object offset, m
+  double tcp_above_object_bottom_ = 0.0;                           // held object, m
+  std::vector<std::string> log_;
+};
+
+struct ExpertEpisodeOptions {
+  bool stop_at_success = true;  // end at the first step the SuccessTracker reports success
+  int steps_after_done = 10;    // steps run after the expert is done (objects settle)
+  bool record_states = true;    // fill ExpertEpisode::states
+};
+
+struct ExpertEpisode {
+  std::vector<sim::Action> actions;         // one per control step
+  std::vector<std::vector<double>> states;  // states[t] = World::GetState() before actions[t]
+  bool success = false;
+  int success_step = -1;  // index of the step after which success was first reported
+  bool expert_failed = false;
+  std::vector<std::string> log;  // the expert's phase log
+};
+
+// Runs the expert on `world` from its current state until success (with stop_at_success),
+// steps_after_done steps after the expert is done, or task.max_steps steps.
+ExpertEpisode RunExpertEpisode(const TaskSpec& task, sim::World& world, uint64_t seed,
+                               const ExpertEpisodeOptions& options = {});
+
+}  // namespace axisbench::task

@@ -1,0 +1,43 @@
+#pragma once
+// Success predicates: functions of the world state with thresholds from the task's
+// SuccessSpec. `world` must have been built from `task` (MakeWorldSpec), so that the names the
+// spec refers to exist in it.
+
+#include "axisbench/sim/world.hpp"
+#include "axisbench/task/task_spec.hpp"
+
+namespace axisbench::task {
+
+// Whether the task's condition holds in the world's current state (one instant; see
+// SuccessTracker for `hold_steps`):
+// - contact: the gripper is within contact_distance of the object;
+// - lift: the object's centre of mass is `height` above its resting COM height on the table
+//   top (and, with require_contact, the gripper touches it);
+// - place: the object's COM lies over the target's footprint (its disc, or its box's
+//   rectangle, shrunk by footprint_margin), its COM speed is below max_speed, and the gripper
+//   does not touch it;
+// - joint: the articulated object's joint is at min_position or beyond.
+bool Success(const TaskSpec& task, const sim::World& world);
+
+// Success over an episode: the condition must hold for hold_steps consecutive control steps;
+// once reached it stays reached (latched) for the rest of the episode.
+class SuccessTracker {
+ public:
+  explicit SuccessTracker(const TaskSpec& task);
+
+  // Call once after every control step; returns success().
+  bool Update(const sim::World& world);
+
+  bool success() const { return success_step_ >= 0; }
+  // The number of Update calls before the one that first reported success; -1 before.
+  int success_step() const { return success_step_; }
+  int consecutive() const { return consecutive_; }  // current run of steps holding
+
+ private:
+  const TaskSpec* task_;
+  int steps_ = 0;
+  int consecutive_ = 0;
+  int success_step_ = -1;
+};
+
+}  // namespace axisbench::task

@@ -1,0 +1,267 @@
+#!/usr/bin/python3
+"""Check and summarise an axisbench demonstration file (HDF5, LIBERO/robomimic layout).
+
+    inspect_demos.py demos.hdf5 [--json] [--views agentview,eye_in_hand]
+
+Checks every key DESIGN.md documents ("Demonstrations") for presence, shape and dtype: data's
+env_args (a JSON string) and total, each demo_<k>'s num_samples / seed / success attributes,
+actions (T,7) float32, states (T,S) float64 with one S for the file, rewards and dones (T,)
+uint8, and under obs/ ee_pos (T,3), ee_ori (T,3), gripper_states (T,2), joint_states (T,6)
+float64 plus, for each view, <view>_rgb and <view>_axis_cue (T,H,W,3) uint8 RGB chunked one
+frame per chunk with gzip, <view>_intrinsics (T,3,3) and <view>_extrinsics (T,4,4) float64
+(K's last row 0 0 1, T_cw's 0 0 0 1). num_samples must match every dataset's first dimension
+and data/total their sum. Other obs keys are listed, not errors.
+
+Prints a summary (demos, successes, steps min/mean/max, keys), or with --json one JSON object.
+Exit status: 0 when the file passes, 1 when it has problems, 2 for bad usage or a file that
+cannot be opened as HDF5. Runs with Debian's /usr/bin/python3 (h5py, numpy).
+"""
+
+import argparse
+import json
+import re
+import sys
+
+import h5py
+import numpy as np
+
+DEFAULT_VIEWS = ("agentview", "eye_in_hand")
+PROPRIO = {"ee_pos": (3,), "ee_ori": (3,), "gripper_states": (2,), "joint_states": (6,)}
+ACTION_SIZE = 7
+DEMO_NAME = re.compile(r"^demo_(\d+)$")
+
+
+def _dtype_name(dset):
+    return np.dtype(dset.dtype).name
+
+
+def _shape_text(shape):
+    return "(" + ",".join("T" if i == 0 else str(s) for i, s in enumerate(shape)) + ")"
+
+
+def _check_dataset(problems, group, key, where, samples, frame_shape, dtype):
+    """Checks group[key] is a dataset of shape (samples, *frame_shape) and dtype; returns it."""
+    if key not in group:
+        problems.append(f"{where}/{key}: missing")
+        return None
+    dset = group[key]
+    if not isinstance(dset, h5py.Dataset):
+        problems.append(f"{where}/{key}: not a dataset")
+        return None
+    if frame_shape is not None and dset.shape[1:] != tuple(frame_shape):
+        problems.append(f"{where}/{key}: shape {dset.shape}, expected "
+                        f"{_shape_text((samples,) + tuple(frame_shape))}")
+    if not dset.shape or dset.shape[0] != samples:
+        problems.append(f"{where}/{key}: {dset.shape[0] if dset.shape else 'no'} rows, "
+                        f"num_samples is {samples}")
+    if _dtype_name(dset) != dtype:
+        problems.append(f"{where}/{key}: dtype {_dtype_name(dset)}, expected {dtype}")
+    return dset
+
+
+def _check_image(problems, group, key, where, samples):
+    dset = _check_dataset(problems, group, key, where, samples, None, "uint8")
+    if dset is None:
+        return None
+    if dset.ndim != 4 or dset.shape[3] != 3:
+        problems.append(f"{where}/{key}: shape {dset.shape}, expected (T,H,W,3) RGB")
+        return None
+    if dset.chunks is None or dset.chunks != (1,) + dset.shape[1:]:
+        problems.append(f"{where}/{key}: chunks {dset.chunks}, expected one frame per chunk")
+    if dset.compression != "gzip":
+        problems.append(f"{where}/{key}: compression {dset.compression}, expected gzip")
+    return dset.shape[1:3]
+
+
+def _check_matrices(problems, group, key, where, samples, n, last_row):
+    dset = _check_dataset(problems, group, key, where, samples, (n, n), "float64")
+    if dset is None or dset.shape[1:] != (n, n) or dset.shape[0] == 0:
+        return
+    rows = np.asarray(dset[:, n - 1, :])
+    if not np.allclose(rows, np.asarray(last_row, dtype=np.float64)[None, :]):
+        problems.append(f"{where}/{key}: last row is not {list(last_row)} in every step")
+
+
+def _attr(group, name):
+    value = group.attrs.get(name)
+    if isinstance(value, np.ndarray) and value.shape == ():
+        value = value[()]
+    return value
+
+
+def _check_demo(problems, demo, where, views, summary):
+    """Checks one demo group; returns its num_samples or None."""
+    samples = _attr(demo, "num_samples")
+    if samples is None:
+        problems.append(f"{where}: attribute num_samples missing (an interrupted write?)")
+        return None
+    if not isinstance(samples, (int, np.integer)) or samples < 1:
+        problems.append(f"{where}: num_samples {samples!r} is not a positive integer")
+        return None
+    samples = int(samples)
+    for name in ("seed", "success"):
+        if name not in demo.attrs:
+            problems.append(f"{where}: attribute {name} missing")
+    success = _attr(demo, "success")
+    if success is not None and not isinstance(success, (bool, np.bool_, int, np.integer)):
+        problems.append(f"{where}: success {success!r} is not a bool")
+    summary["successes"] += bool(success)
+
+    _check_dataset(problems, demo, "actions", where, samples, (ACTION_SIZE,), "float32")
+    states = _check_dataset(problems, demo, "states", where, samples, None, "float64")
+    if states is not None:
+        if states.ndim != 2 or states.shape[1] < 1:
+            problems.append(f"{where}/states: shape {states.shape}, expected (T,S)")
+        else:
+            summary["state_sizes"].add(states.shape[1])
+    for key in ("rewards", "dones"):
+        _check_dataset(problems, demo, key, where, samples, (), "uint8")
+
+    if "obs" not in demo or not isinstance(demo["obs"], h5py.Group):
+        problems.append(f"{where}/obs: missing group")
+        return samples
+    obs = demo["obs"]
+    ow = where + "/obs"
+    expected = set(PROPRIO)
+    for key, shape in PROPRIO.items():
+        _check_dataset(problems, obs, key, ow, samples, shape, "float64")
+    for view in views:
+        sizes = []
+        for kind in ("rgb", "axis_cue"):
+            key = f"{view}_{kind}"
+            expected.add(key)
+            size = _check_image(problems, obs, key, ow, samples)
+            if size is not None:
+                sizes.append(tuple(size))
+                summary["image_sizes"].setdefault(key, set()).add(tuple(size))
+        if len(sizes) == 2 and sizes[0] != sizes[1]:
+            problems.append(f"{ow}: {view}_rgb is {sizes[0]} but {view}_axis_cue is {sizes[1]}")
+        expected.update({f"{view}_intrinsics", f"{view}_extrinsics"})
+        _check_matrices(problems, obs, f"{view}_intrinsics", ow, samples, 3, (0, 0, 1))
+        _check_matrices(problems, obs, f"{view}_extrinsics", ow, samples, 4, (0, 0, 0, 1))
+    summary["extra_obs"].update(set(obs.keys()) - expected)
+    return samples
+
+
+def _keys_of(demo):
+    """Dataset paths under a demo with shape (T first) and dtype, for the summary."""
+    out = {}
+
+    def visit(name, obj):
+        if isinstance(obj, h5py.Dataset):
+            out[name] = {"shape": _shape_text(obj.shape), "dtype": _dtype_name(obj)}
+
+    demo.visititems(visit)
+    return dict(sorted(out.items()))
+
+
+def inspect(path, views=DEFAULT_VIEWS):
+    """Returns the report of one file as a dict (see main for the fields)."""
+    problems = []
+    summary = {"successes": 0, "state_sizes": set(), "image_sizes": {}, "extra_obs": set()}
+    report = {"file": str(path), "ok": False, "problems": problems, "num_demos": 0,
+              "num_success": 0, "total": None, "samples": 0, "steps": None,
+              "env_args": None, "state_size": None, "image_sizes": {}, "keys": {},
+              "extra_obs": []}
+    with h5py.File(path, "r") as f:
+        if "data" not in f or not isinstance(f["data"], h5py.Group):
+            problems.append("data: missing group")
+            return report
+        data = f["data"]
+        env_args = _attr(data, "env_args")
+        if env_args is None:
+            problems.append("data: attribute env_args missing")
+        else:
+            if isinstance(env_args, bytes):
+                env_args = env_args.decode("utf-8")
+            try:
+                report["env_args"] = json.loads(env_args)
+            except (TypeError, ValueError) as e:
+                problems.append(f"data: env_args is not a JSON string ({e})")
+        total = _attr(data, "total")
+        if total is None:
+            problems.append("data: attribute total missing")
+        else:
+            report["total"] = int(total)
+
+        indices = []
+        for key in data.keys():
+            m = DEMO_NAME.match(key)
+            if m:
+                indices.append(int(m.group(1)))
+            elif key != "mask":
+                problems.append(f"data/{key}: not a demo_<k> group")
+        indices.sort()
+        if indices != list(range(len(indices))):
+            problems.append(f"data: demos are not demo_0 .. demo_{len(indices) - 1}")
+        steps = []
+        for k in indices:
+            samples = _check_demo(problems, data[f"demo_{k}"], f"data/demo_{k}", views, summary)
+            if samples is not None:
+                steps.append(samples)
+        report["num_demos"] = len(indices)
+        report["num_success"] = summary["successes"]
+        report["samples"] = sum(steps)
+        if steps:
+            report["steps"] = {"min": min(steps), "mean": float(np.mean(steps)),
+                               "max": max(steps)}
+        if report["total"] is not None and report["total"] != report["samples"]:
+            problems.append(f"data: total is {report['total']} but the demos hold "
+                            f"{report['samples']} samples")
+        if len(summary["state_sizes"]) > 1:
+            problems.append(f"states: sizes differ between demos: {sorted(summary['state_sizes'])}")
+        if summary["state_sizes"]:
+            report["state_size"] = min(summary["state_sizes"])
+        report["image_sizes"] = {k: sorted(list(s) for s in v)
+                                 for k, v in sorted(summary["image_sizes"].items())}
+        report["extra_obs"] = sorted(summary["extra_obs"])
+        if indices:
+            report["keys"] = _keys_of(data[f"demo_{indices[0]}"])
+        if not indices:
+            problems.append("data: no demos")
+    report["ok"] = not problems
+    return report
+
+
+def format_text(report):
+    lines = [f"{report['file']}: {report['num_demos']} demos "
+             f"({report['num_success']} successful), {report['samples']} samples"]
+    if report["steps"]:
+        s = report["steps"]
+        lines.append(f"steps per demo: min {s['min']}, mean {s['mean']:.1f}, max {s['max']}")
+    env = report["env_args"]
+    if isinstance(env, dict):
+        lines.append("env_args: " + ", ".join(f"{k}" for k in sorted(env)))
+    if report["keys"]:
+        lines.append("keys (demo_0):")
+        lines += [f"  {k:32s} {v['shape']:16s} {v['dtype']}" for k, v in report["keys"].items()]
+    if report["extra_obs"]:
+        lines.append("extra obs keys: " + ", ".join(report["extra_obs"]))
+    if report["problems"]:
+        lines.append(f"{len(report['problems'])} problem(s):")
+        lines += [f"  {p}" for p in report["problems"]]
+    else:
+        lines.append("OK: every documented key has the documented shape and dtype")
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("file", help="an HDF5 demonstration file")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--views", default=",".join(DEFAULT_VIEWS),
+                        help="camera views whose images and cameras must be present "
+                             "(comma-separated; default %(default)s; empty for none)")
+    args = parser.parse_args(argv)
+    views = tuple(v for v in args.views.split(",") if v)
+    try:
+        report = inspect(args.file, views)
+    except OSError as e:
+        print(f"inspect_demos.py: {args.file}: cannot open as HDF5: {e}", file=sys.stderr)
+        return 2
+    print(json.dumps(report, indent=2) if args.json else format_text(report))
+    return 0 if report["ok"] else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,281 @@
+#include "axisbench/eval/evaluate.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "axisbench/core/error.hpp"
+#include "axisbench/eval/episode.hpp"
+#include "axisbench/eval/report.hpp"
+#include "axisbench/policy/client.hpp"
+#include "axisbench/policy/remote_policy.hpp"
+#include "axisbench/task/placement.hpp"
+
+namespace axisbench::eval {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr const char* kEpisodesFile = "episodes.jsonl";
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(q * (v.size() - 1) + 0.5)];
+}
+
+core::Json EpisodeRecord(const SweepSpec& sweep, const EpisodeSpec& e, const EpisodeStats& s) {
+  const auto& p = sweep.perturbations[e.perturbation];
+  double mean = 0;
+  for (double l : s.latency_ms) mean += l / static_cast<double>(s.latency_ms.size());
+  return {{"index", e.index},
+          {"cell", {e.ix, e.iy}},
+          {"xy", {e.xy.x(), e.xy.y()}},
+          {"azimuth_offset_deg", sweep.azimuth_offsets_deg[e.azimuth]},
+          {"perturbation_level", e.perturbation},
+          {"perturbation",
+           {{"rotation_deg", p.rotation_deg}, {"translation_cm", p.translation_cm},
+            {"focal_pct", p.focal_pct}, {"principal_px", p.principal_px}}},
+          {"repeat", e.repeat},
+          {"seed", e.seed},
+          {"in_distribution", e.in_distribution},
+          {"success", s.success},
+          {"steps", s.steps},
+          {"success_step", s.success_step},
+          {"queries", s.queries},
+          {"wall_s", s.wall_s},
+          {"latency_ms", {{"mean", mean}, {"p50", Percentile(s.latency_ms, 0.5)},
+                          {"p95", Percentile(s.latency_ms, 0.95)}}},
+          {"error", s.error.empty() ? core::Json(nullptr) : core::Json(s.error)}};
+}
+
+// Appends one line with a single write(2) on an O_APPEND descriptor, so lines from several
+// worker processes never interleave, and nothing is buffered in the process.
+void AppendLine(const fs::path& path, const std::string& line) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT, 0644);
+  if (fd < 0) throw Error(path.string() + ": cannot open for appending");
+  const std::string text = line + "\n";
+  const ssize_t n = ::write(fd, text.data(), text.size());
+  ::fsync(fd);
+  ::close(fd);
+  if (n != static_cast<ssize_t>(text.size())) throw Error(path.string() + ": write failed");
+}
+
+// Keeps the finished (error-free) records of a previous run, one per index, and rewrites the
+// file atomically without the others (errors, duplicates, a truncated last line).
+std::set<int> PrepareResume(const fs::path& dir) {
+  std::set<int> done;
+  const fs::path path = dir / kEpisodesFile;
+  if (!fs::exists(path)) return done;
+  std::vector<std::string> keep;
+  for (const auto& rec : ReadEpisodes(dir)) {
+    if (!rec["error"].is_null()) continue;
+    if (done.insert(rec["index"].get<int>()).second) keep.push_back(rec.dump());
+  }
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    for (const auto& l : keep) out << l << "\n";
+    if (!out) throw Error(tmp.string() + ": write failed");
+  }
+  fs::rename(tmp, path);
+  return done;
+}
+
+struct WorkerResult {
+  int ran = 0, errors = 0;
+  bool stopped = false;
+  std::string reason;
+};
+
+// Runs `todo` (episode indices) in this process.
+WorkerResult RunWorker(const EvalOptions& o, const task::TaskSpec& task, const SweepSpec& sweep,
+                       const std::vector<int>& todo) {
+  WorkerResult r;
+  if (todo.empty()) return r;
+  policy::ClientOptions client;
+  client.connect_timeout_s = o.connect_timeout_s;
+  client.request_timeout_s = o.request_timeout_s;
+  policy::RemotePolicy remote(o.policy_url, client);
+  std::unique_ptr<sim::World> world;
+  std::unique_ptr<Observer> observer;
+  EpisodeOptions eo;
+  eo.max_steps = sweep.max_steps;
+  eo.replan_steps = sweep.replan_steps;
+  int consecutive_errors = 0;
+  for (int index : todo) {
+    const EpisodeSpec e = EnumerateEpisode(task, sweep, index);
+    // A fresh world per episode: its initial state depends on (sweep, index) only.
+    world = std::make_unique<sim::World>(task::MakeWorldSpec(task, EpisodePlacement(task, sweep, e)));
+    if (!observer) observer = std::make_unique<Observer>(task, *world, sweep.observation);
+    observer->SetEpisode(sweep.azimuth_offsets_deg[e.azimuth], sweep.perturbations[e.perturbation],
+                         e.seed);
+    const EpisodeStats s = RunEpisode(*world, *observer, remote, task, eo);
+    AppendLine(o.out / kEpisodesFile, EpisodeRecord(sweep, e, s).dump());
+    ++r.ran;
+    if (!s.error.empty()) {
+      ++r.errors;
+      if (++consecutive_errors >= o.max_consecutive_errors) {
+        r.stopped = true;
+        r.reason = std::to_string(consecutive_errors) + " episodes in a row ended in an error (last: " +
+                   s.error + ")";
+        return r;
+      }
+    } else {
+      consecutive_errors = 0;
+    }
+  }
+  return r;
+}
+
+int CountLines(const fs::path& path) {
+  std::ifstream in(path);
+  int n = 0;
+  std::string line;
+  while (std::getline(in, line)) n += !line.empty();
+  return n;
+}
+
+}  // namespace
+
+std::vector<core::Json> ReadEpisodes(const fs::path& dir) {
+  std::vector<core::Json> out;
+  std::ifstream in(dir / kEpisodesFile);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    try {
+      out.push_back(core::Json::parse(line));
+    } catch (const nlohmann::json::parse_error&) {
+      // A line cut short by a crash: that episode is simply not finished.
+    }
+  }
+  return out;
+}
+
+EvalSummary RunEvaluation(const EvalOptions& o) {
+  if (o.workers < 1) throw InputError("--workers must be at least 1");
+  if (o.policy_url.empty()) throw InputError("--policy: a ws://HOST:PORT address is required");
+  const task::TaskSpec task = task::LoadTask(o.task);
+  SweepSpec sweep = LoadSweep(o.sweep);
+  sweep.observation.privileged = sweep.observation.privileged || o.privileged;
+  fs::create_directories(o.out);
+  const std::set<int> done = PrepareResume(o.out);
+  EnumerateEpisode(task, sweep, 0);  // validates the grid object before any work
+
+  EvalSummary summary;
+  std::vector<int> todo;
+  for (int i = 0; i < EpisodeCount(sweep); ++i) {
+    if (!o.shard.Contains(i)) continue;
+    ++summary.total;
+    if (done.count(i)) {
+      ++summary.already_done;
+    } else if (o.limit < 0 || static_cast<int>(todo.size()) < o.limit) {
+      todo.push_back(i);
+    }
+  }
+  core::Json config = {{"task", task.name},
+                       {"task_file", o.task.string()},
+                       {"sweep", SweepToJson(sweep)},
+                       {"policy", o.policy_url},
+                       {"shard", std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count)},
+                       {"workers", o.workers}};
+  core::WriteJsonFile(o.out / "config.json", config);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const fs::path episodes = o.out / kEpisodesFile;
+  const int base = CountLines(episodes);
+  auto progress = [&] {
+    if (!o.progress) return;
+    const auto recs = ReadEpisodes(o.out);
+    int ok = 0;
+    for (const auto& r : recs) ok += r["success"].get<bool>();
+    const int now = static_cast<int>(recs.size()) - base;
+    const double min = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 60;
+    const double rate = min > 0 ? now / min : 0;
+    const int left = static_cast<int>(todo.size()) - now;
+    std::fprintf(stderr, "\reval: %d/%d done, success %d/%zu, %.1f episodes/min, ETA %.1f min   ",
+                 summary.already_done + now, summary.total, ok, recs.size(), rate,
+                 rate > 0 ? left / rate : 0.0);
+  };
+
+  WorkerResult total;
+  // Workers are always child processes: each makes its own world, EGL context and connection,
+  // and the parent (which only reads files) never holds state a fork could break.
+  std::vector<pid_t> pids;
+  const int n = std::min<int>(o.workers, static_cast<int>(todo.size()));
+  {
+    for (int k = 0; k < n; ++k) {
+      std::vector<int> mine;
+      for (size_t i = k; i < todo.size(); i += n) mine.push_back(todo[i]);
+      std::fflush(nullptr);
+      const pid_t pid = fork();
+      if (pid == 0) {
+        // A worker dies with the parent: a killed harness leaves no orphan appending records.
+        prctl(PR_SET_PDEATHSIG, SIGKILL);
+        if (getppid() == 1) _exit(1);
+        int code = 0;
+        try {
+          const WorkerResult r = RunWorker(o, task, sweep, mine);
+          if (r.stopped) {
+            std::fprintf(stderr, "\neval worker %d: stopping: %s\n", k, r.reason.c_str());
+            code = 3;
+          }
+        } catch (const std::exception& e) {
+          std::fprintf(stderr, "\neval worker %d: %s\n", k, e.what());
+          code = 1;
+        }
+        std::fflush(nullptr);
+        _exit(code);
+      }
+      if (pid < 0) throw Error("fork failed");
+      pids.push_back(pid);
+    }
+    for (size_t k = 0; k < pids.size();) {
+      int status = 0;
+      const pid_t r = waitpid(pids[k], &status, WNOHANG);
+      if (r == 0) {
+        progress();
+        std::this_thread::sleep_for(std::chrono::milliseconds(200));
+        continue;
+      }
+      if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+        total.stopped = true;
+        total.reason = WIFEXITED(status) && WEXITSTATUS(status) == 3
+                           ? "a worker met too many errors in a row (see its message above)"
+                           : "a worker failed (see its message above)";
+      }
+      ++k;
+    }
+    for (const auto& rec : ReadEpisodes(o.out)) {
+      if (!done.count(rec["index"].get<int>())) {
+        ++total.ran;
+        total.errors += !rec["error"].is_null();
+      }
+    }
+  }
+  progress();
+  if (o.progress) std::fprintf(stderr, "\n");
+  summary.ran = total.ran;
+  summary.errors = total.errors;
+  summary.stopped = total.stopped;
+  summary.stop_reason = total.reason;
+  for (const auto& rec : ReadEpisodes(o.out)) summary.successes += rec["success"].get<bool>();
+  WriteReport({o.out}, o.out, &task);
+  if (summary.stopped) {
+    throw Error("eval stopped early: " + summary.stop_reason + "; " + std::to_string(summary.ran) +
+                " episodes recorded; rerun with the same --out to finish");
+  }
+  return summary;
+}
+
+}  // namespace axisbench::eval

@@ -1,0 +1,150 @@
+#include "axisbench/eval/observer.hpp"
+
+#include <array>
+
+#include "axisbench/core/se3.hpp"
+#include "axisbench/render/renderer.hpp"
+
+namespace axisbench::eval {
+
+core::Intrinsics IntrinsicsOf(const task::CameraIntrinsicsSpec& spec) {
+  if (spec.fov_deg) return core::Intrinsics::FromVerticalFov(*spec.fov_deg, spec.width, spec.height);
+  core::Intrinsics k;
+  k.fx = spec.fx;
+  k.fy = spec.fy;
+  k.cx = spec.cx;
+  k.cy = spec.cy;
+  k.width = spec.width;
+  k.height = spec.height;
+  return k;
+}
+
+Observer::Observer(const task::TaskSpec& task, const sim::World& world, ObservationConfig config)
+    : task_(&task),
+      config_(std::move(config)),
+      renderer_(std::make_unique<render::Renderer>(world.VisualModel())) {}
+
+Observer::~Observer() = default;
+
+void Observer::SetEpisode(double azimuth_offset_deg, const cue::Perturbation& perturbation,
+                          uint64_t seed) {
+  azimuth_offset_deg_ = azimuth_offset_deg;
+  perturbation_ = perturbation;
+  perturbation_seed_ = seed;
+}
+
+core::Camera Observer::FrontCamera() const {
+  const auto& f = task_->cameras.front;
+  core::Camera c;
+  c.intrinsics = IntrinsicsOf(f.intrinsics);
+  c.X_WC = core::OrbitCamera(f.target, f.distance, f.azimuth_deg + azimuth_offset_deg_,
+                             f.elevation_deg);
+  return c;
+}
+
+const Frame& Observer::Observe(const sim::World& world, bool render) {
+  Frame& f = frame_;
+  const core::Pose X_tcp = world.TcpPose();
+  f.ee_pos = X_tcp.translation();
+  f.ee_ori = core::AxisAngleFromRotation(X_tcp.linear());
+  f.fingers = world.FingerPositions();
+  f.joints = world.ArmPositions();
+
+  f.front.camera = FrontCamera();
+  f.wrist.camera.intrinsics = IntrinsicsOf(task_->cameras.wrist.intrinsics);
+  const core::Pose X_WL = world.LinkPose(task_->cameras.wrist.link);
+  f.wrist.camera.X_WC = X_WL;
+  // The same seed each step: the error is a fixed mis-calibration of the episode. The front
+  // camera is perturbed in the world frame, the wrist camera in its mounting link's frame.
+  core::Rng front_rng = core::Rng::ForEpisode(perturbation_seed_, 0);
+  core::Rng wrist_rng = core::Rng::ForEpisode(perturbation_seed_, 1);
+  f.front.cue_camera = cue::PerturbCamera(f.front.camera, perturbation_, front_rng);
+  core::Camera in_link = f.wrist.camera;
+  in_link.X_WC = core::Pose::Identity();
+  f.wrist.cue_camera = cue::PerturbCamera(in_link, perturbation_, wrist_rng);
+  f.wrist.cue_camera.X_WC = X_WL * f.wrist.cue_camera.X_WC;
+  if (!render) return f;
+
+  const core::VisualFrame visual = world.VisualFrame();
+  std::array<core::Camera, 2> cameras = {f.front.camera, f.wrist.camera};
+  std::array<render::RenderOutput, 2> outs;
+  outs[0].rgb = std::move(f.front.rgb);
+  outs[1].rgb = std::move(f.wrist.rgb);
+  const int first = config_.front ? 0 : 1, count = (config_.front ? 1 : 0) + (config_.wrist ? 1 : 0);
+  renderer_->RenderViews(visual, std::span(cameras).subspan(first, count), {},
+                         std::span(outs).subspan(first, count));
+  f.front.rgb = std::move(outs[0].rgb);
+  f.wrist.rgb = std::move(outs[1].rgb);
+  for (View* v : {&f.front, &f.wrist}) {
+    if ((v == &f.front && !config_.front) || (v == &f.wrist && !config_.wrist)) continue;
+    const auto geometry = cue::ComputeCueGeometry(v->cue_camera, f.ee_pos, config_.cue);
+    v->cue_tcp_behind_camera = geometry.tcp_behind_camera;
+    if (config_.cues) cue::DrawCue(geometry, config_.cue, &v->rgb, &v->cue);
+  }
+  return f;
+}
+
+render::RenderOutput Observer::RenderWithDepth(const sim::World& world,
+                                               const core::Camera& camera) {
+  return renderer_->Render(world.VisualFrame(), camera, {.depth = true, .segmentation = true});
+}
+
+namespace {
+policy::NdArray ImageArray(const core::Image& image) {
+  return policy::NdArray::FromUint8({image.height, image.width, 3}, std::span(image.data));
+}
+policy::NdArray Float32(const Eigen::MatrixXd& m) { return policy::NdArray::FromMatrix(m, "<f4"); }
+policy::NdArray Float32Vector(const Eigen::VectorXd& v) {
+  std::vector<float> f(v.data(), v.data() + v.size());
+  return policy::NdArray::FromFloat32({static_cast<int64_t>(f.size())}, f);
+}
+
+policy::Map ToPolicyObservationImpl(const Frame& f, const sim::World& world,
+                                    const ObservationConfig& c, const std::string& prompt) {
+  policy::Map obs;
+  auto view = [&](const View& v, const std::string& key, const char* camera_name) {
+    obs[key] = ImageArray(v.rgb);
+    if (c.cues) obs[key + c.cue_suffix] = ImageArray(v.cue);
+    if (c.cameras) {
+      // The camera the cue was computed from: what the policy is told the calibration is.
+      obs[std::string("observation/") + camera_name + "_intrinsics"] =
+          Float32(v.cue_camera.intrinsics.K());
+      obs[std::string("observation/") + camera_name + "_extrinsics"] =
+          Float32(v.cue_camera.T_cw());
+    }
+  };
+  if (c.front) view(f.front, c.image_key, "image");
+  if (c.wrist) view(f.wrist, c.wrist_image_key, "wrist_image");
+  Eigen::VectorXd state(8);
+  state << f.ee_pos, f.ee_ori, f.fingers;
+  obs[c.state_key] = Float32Vector(state);
+  obs[c.joint_key] = Float32Vector(f.joints);
+  if (c.privileged) {
+    for (int i = 0; i < world.num_objects(); ++i) {
+      const core::Pose X = world.ObjectPose(i);
+      const Eigen::Quaterniond q(X.linear());
+      const std::string name = world.spec().objects[i].name;
+      obs["privileged/" + name + "_pos"] = Float32Vector(X.translation());
+      obs["privileged/" + name + "_quat"] =
+          Float32Vector(Eigen::Vector4d(q.x(), q.y(), q.z(), q.w()));
+    }
+    for (int i = 0; i < world.num_articulated(); ++i) {
+      const auto& m = world.articulated_model(i);
+      for (const auto& j : m.joints) {
+        if (!j.movable()) continue;
+        obs["privileged/" + world.spec().articulated[i].name + "/" + j.name] =
+            Float32Vector(Eigen::VectorXd::Constant(1, world.ArticulatedJointPosition(i, j.name)));
+      }
+    }
+  }
+  obs["prompt"] = prompt;
+  return obs;
+}
+
+}  // namespace
+
+policy::Map Observer::ToPolicyObservation(const Frame& frame, const sim::World& world) const {
+  return ToPolicyObservationImpl(frame, world, config_, task_->instruction);
+}
+
+}  // namespace axisbench::eval

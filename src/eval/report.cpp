@@ -1,0 +1,260 @@
+#include "axisbench/eval/report.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <numeric>
+#include <nlohmann/json.hpp>
+
+#include "axisbench/core/error.hpp"
+#include "axisbench/eval/evaluate.hpp"
+#include "axisbench/eval/sweep.hpp"
+#include "axisbench/io/heatmap.hpp"
+
+namespace axisbench::eval {
+namespace {
+
+namespace fs = std::filesystem;
+using core::Json;
+
+struct Tally {
+  int n = 0, k = 0;
+  void Add(bool success) {
+    ++n;
+    k += success;
+  }
+  Json ToJson() const {
+    const auto [lo, hi] = Wilson95(k, n);
+    return {{"episodes", n}, {"successes", k}, {"success_rate", n ? double(k) / n : 0.0},
+            {"wilson95", {lo, hi}}};
+  }
+};
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(std::lround(q * (v.size() - 1)))];
+}
+
+std::string AzimuthName(double a) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%+.0f", a);
+  return buf;
+}
+
+}  // namespace
+
+std::pair<double, double> Wilson95(int k, int n) {
+  if (n == 0) return {0.0, 1.0};
+  constexpr double z = 1.959963984540054;
+  const double p = static_cast<double>(k) / n, z2 = z * z;
+  const double centre = (p + z2 / (2 * n)) / (1 + z2 / n);
+  const double half = z * std::sqrt(p * (1 - p) / n + z2 / (4.0 * n * n)) / (1 + z2 / n);
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+Json BuildReport(const std::vector<Json>& episodes, const Json& config) {
+  Tally all, inside, novel;
+  std::map<double, Tally> per_azimuth;
+  std::map<int, Tally> per_level;
+  std::map<int, Json> level_values;
+  std::map<std::pair<int, int>, Tally> per_cell;
+  std::map<std::pair<int, int>, Json> cell_xy;
+  std::map<std::pair<int, int>, bool> cell_inside;
+  std::vector<double> wall, latency, steps;
+  int errors = 0;
+  Json error_examples = Json::array();
+  for (const auto& e : episodes) {
+    if (!e["error"].is_null()) {
+      ++errors;
+      if (error_examples.size() < 5) error_examples.push_back({{"index", e["index"]}, {"error", e["error"]}});
+      continue;
+    }
+    const bool ok = e["success"].get<bool>();
+    all.Add(ok);
+    (e["in_distribution"].get<bool>() ? inside : novel).Add(ok);
+    per_azimuth[e["azimuth_offset_deg"].get<double>()].Add(ok);
+    const int level = e["perturbation_level"].get<int>();
+    per_level[level].Add(ok);
+    level_values[level] = e["perturbation"];
+    const std::pair<int, int> cell{e["cell"][0].get<int>(), e["cell"][1].get<int>()};
+    per_cell[cell].Add(ok);
+    cell_xy[cell] = e["xy"];
+    cell_inside[cell] = e["in_distribution"].get<bool>();
+    wall.push_back(e["wall_s"].get<double>());
+    latency.push_back(e["latency_ms"]["p50"].get<double>());
+    steps.push_back(e["steps"].get<double>());
+  }
+  Json az = Json::object();
+  for (const auto& [a, t] : per_azimuth) az[AzimuthName(a)] = t.ToJson();
+  Json levels = Json::array();
+  for (const auto& [l, t] : per_level) {
+    Json j = t.ToJson();
+    j["level"] = l;
+    j["perturbation"] = level_values[l];
+    levels.push_back(j);
+  }
+  Json cells = Json::array();
+  for (const auto& [c, t] : per_cell) {
+    Json j = t.ToJson();
+    j["cell"] = {c.first, c.second};
+    j["xy"] = cell_xy[c];
+    j["in_distribution"] = cell_inside[c];
+    cells.push_back(j);
+  }
+  double wall_total = 0;
+  for (double w : wall) wall_total += w;
+  Json overall = all.ToJson();
+  overall["errors"] = errors;
+  return {{"config", config},
+          {"overall", overall},
+          {"errors", {{"count", errors}, {"examples", error_examples}}},
+          {"per_azimuth", az},
+          {"per_perturbation", levels},
+          {"per_cell", cells},
+          {"in_distribution", inside.ToJson()},
+          {"novel", novel.ToJson()},
+          {"timings",
+           {{"episode_wall_s_total", wall_total},
+            {"episode_wall_s_mean", wall.empty() ? 0.0 : wall_total / wall.size()},
+            {"steps_mean", steps.empty() ? 0.0 : std::accumulate(steps.begin(), steps.end(), 0.0) / steps.size()},
+            {"policy_latency_ms_p50", Quantile(latency, 0.5)},
+            {"policy_latency_ms_p95", Quantile(latency, 0.95)},
+            {"policy_latency_ms_p99", Quantile(latency, 0.99)}}}};
+}
+
+namespace {
+
+// One record per episode index, an error-free one preferred.
+std::vector<Json> MergeEpisodes(const std::vector<fs::path>& dirs) {
+  std::map<int, Json> by_index;
+  for (const auto& d : dirs) {
+    if (!fs::exists(d / "episodes.jsonl")) throw InputError(d.string() + ": no episodes.jsonl");
+    for (auto& rec : ReadEpisodes(d)) {
+      const int i = rec["index"].get<int>();
+      auto it = by_index.find(i);
+      if (it == by_index.end() || (!it->second["error"].is_null() && rec["error"].is_null())) {
+        by_index[i] = std::move(rec);
+      }
+    }
+  }
+  std::vector<Json> out;
+  for (auto& [i, rec] : by_index) out.push_back(std::move(rec));
+  return out;
+}
+
+std::vector<io::HeatmapCell> Cells(const SweepSpec& sweep, const std::vector<Json>& episodes,
+                                   double azimuth, std::map<std::pair<int, int>, Tally>* tallies) {
+  std::map<std::pair<int, int>, Tally> t;
+  for (const auto& e : episodes) {
+    if (!e["error"].is_null() || e["azimuth_offset_deg"].get<double>() != azimuth) continue;
+    t[{e["cell"][0].get<int>(), e["cell"][1].get<int>()}].Add(e["success"].get<bool>());
+  }
+  std::vector<io::HeatmapCell> cells;
+  const Eigen::Vector2d size(sweep.grid.extent.x() / sweep.grid.nx,
+                             sweep.grid.extent.y() / sweep.grid.ny);
+  const Eigen::Vector2d origin = sweep.grid.center - sweep.grid.extent / 2;
+  for (int iy = 0; iy < sweep.grid.ny; ++iy) {
+    for (int ix = 0; ix < sweep.grid.nx; ++ix) {
+      io::HeatmapCell c;
+      c.min = origin + Eigen::Vector2d(ix * size.x(), iy * size.y());
+      c.max = c.min + size;
+      const Tally& tally = t[{ix, iy}];
+      c.n = tally.n;
+      c.value = tally.n ? double(tally.k) / tally.n : 0.0;
+      cells.push_back(c);
+    }
+  }
+  if (tallies) *tallies = t;
+  return cells;
+}
+
+std::vector<io::HeatmapRegion> Regions(const task::TaskSpec& task, const std::string& object) {
+  std::vector<io::HeatmapRegion> out;
+  const int i = task.ObjectIndex(object);
+  if (i < 0) return out;
+  for (const auto& r : task.objects[i].spawn.regions) {
+    out.push_back({r.name, r.center - r.extent / 2, r.center + r.extent / 2});
+  }
+  return out;
+}
+
+Json ReadConfig(const fs::path& dir) { return core::ReadJsonFile(dir / "config.json"); }
+
+}  // namespace
+
+Json WriteReport(const std::vector<fs::path>& dirs, const fs::path& out,
+                 const task::TaskSpec* task) {
+  if (dirs.empty()) throw InputError("report: no run directories given");
+  const Json config = ReadConfig(dirs.front());
+  const SweepSpec sweep = ParseSweep(config["sweep"], (dirs.front() / "config.json").string());
+  std::optional<task::TaskSpec> loaded;
+  if (!task) {
+    loaded = task::LoadTask(config["task_file"].get<std::string>());
+    task = &*loaded;
+  }
+  const std::vector<Json> episodes = MergeEpisodes(dirs);
+  fs::create_directories(out);
+  if (dirs.size() > 1 || dirs.front() != out) {
+    std::ofstream f(out / "episodes.jsonl", std::ios::trunc);
+    for (const auto& e : episodes) f << e.dump() << "\n";
+  }
+  Json report = BuildReport(episodes, config);
+  report["expected_episodes"] = EpisodeCount(sweep);
+  core::WriteJsonFile(out / "report.json", report);
+  const std::string policy = config.value("policy", std::string("?"));
+  for (double a : sweep.azimuth_offsets_deg) {
+    io::HeatmapSpec h;
+    h.cells = Cells(sweep, episodes, a, nullptr);
+    h.regions = Regions(*task, sweep.grid.object);
+    const Json& t = report["per_azimuth"].contains(AzimuthName(a)) ? report["per_azimuth"][AzimuthName(a)]
+                                                                   : Json{{"success_rate", 0.0}};
+    char title[256];
+    std::snprintf(title, sizeof title, "%s | %s | azimuth %s deg | success %.0f%%",
+                  task->name.c_str(), policy.c_str(), AzimuthName(a).c_str(),
+                  100 * t["success_rate"].get<double>());
+    h.title = title;
+    io::WriteHeatmap(h, out / ("heatmap_" + AzimuthName(a) + ".png"));
+  }
+  return report;
+}
+
+void WriteComparison(const fs::path& a, const fs::path& b, const fs::path& out) {
+  const Json config = ReadConfig(a);
+  const SweepSpec sweep = ParseSweep(config["sweep"], (a / "config.json").string());
+  const task::TaskSpec task = task::LoadTask(config["task_file"].get<std::string>());
+  const auto ea = MergeEpisodes({a}), eb = MergeEpisodes({b});
+  fs::create_directories(out);
+  std::ofstream md(out / "compare.md");
+  md << "| azimuth (deg) | A success | B success | B - A |\n| --- | --- | --- | --- |\n";
+  for (double az : sweep.azimuth_offsets_deg) {
+    std::map<std::pair<int, int>, Tally> ta, tb;
+    auto ca = Cells(sweep, ea, az, &ta);
+    const auto cb = Cells(sweep, eb, az, &tb);
+    Tally sa, sb;
+    for (const auto& [c, t] : ta) { sa.n += t.n; sa.k += t.k; }
+    for (const auto& [c, t] : tb) { sb.n += t.n; sb.k += t.k; }
+    for (size_t i = 0; i < ca.size(); ++i) {
+      ca[i].value = cb[i].value - ca[i].value;
+      ca[i].n = std::min(ca[i].n, cb[i].n);
+    }
+    io::HeatmapSpec h;
+    h.cells = ca;
+    h.difference = true;
+    h.regions = Regions(task, sweep.grid.object);
+    const double ra = sa.n ? double(sa.k) / sa.n : 0, rb = sb.n ? double(sb.k) / sb.n : 0;
+    char title[256];
+    std::snprintf(title, sizeof title, "%s | B - A | azimuth %s deg | %.0f%% -> %.0f%%",
+                  task.name.c_str(), AzimuthName(az).c_str(), 100 * ra, 100 * rb);
+    h.title = title;
+    io::WriteHeatmap(h, out / ("compare_" + AzimuthName(az) + ".png"));
+    char row[160];
+    std::snprintf(row, sizeof row, "| %s | %d/%d (%.0f%%) | %d/%d (%.0f%%) | %+.0f pp |\n",
+                  AzimuthName(az).c_str(), sa.k, sa.n, 100 * ra, sb.k, sb.n, 100 * rb,
+                  100 * (rb - ra));
+    md << row;
+  }
+}
+
+}  // namespace axisbench::eval

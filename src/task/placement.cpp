@@ -1,0 +1,120 @@
+#include "axisbench/task/placement.hpp"
+
+#include <cmath>
+
+#include "axisbench/core/error.hpp"
+
+namespace axisbench::task {
+namespace {
+
+constexpr int kMaxSpawnAttempts = 1000;
+
+double Radians(double deg) { return deg * M_PI / 180.0; }
+
+Placement Draw(const Spawn& spawn, core::Rng& rng) {
+  Placement p;
+  if (spawn.regions.empty()) {
+    p.xy = *spawn.default_xy;
+    p.yaw = Radians(spawn.default_yaw_deg);
+    return p;
+  }
+  p.region = rng.UniformInt(0, static_cast<int>(spawn.regions.size()) - 1);
+  const SpawnRegion& r = spawn.regions[p.region];
+  for (int k = 0; k < 2; ++k) {
+    p.xy[k] = r.center[k] + r.extent[k] * (rng.Uniform() - 0.5);
+  }
+  p.yaw = Radians(r.yaw_deg[0] + (r.yaw_deg[1] - r.yaw_deg[0]) * rng.Uniform());
+  return p;
+}
+
+Placement Default(const Spawn& spawn) {
+  Placement p;
+  if (spawn.default_xy) {
+    p.xy = *spawn.default_xy;
+    p.yaw = Radians(spawn.default_yaw_deg);
+  } else {
+    const SpawnRegion& r = spawn.regions.front();
+    p.xy = r.center;
+    p.yaw = Radians(0.5 * (r.yaw_deg[0] + r.yaw_deg[1]));
+    p.region = 0;
+  }
+  return p;
+}
+
+}  // namespace
+
+double FootprintRadius(const sim::ObjectSpec& o) {
+  switch (o.shape) {
+    case sim::ObjectShape::kBox:
+      return 0.5 * o.size.head<2>().norm();
+    case sim::ObjectShape::kCylinder:
+    case sim::ObjectShape::kSphere:
+    case sim::ObjectShape::kBowl:
+    case sim::ObjectShape::kPlate:
+      return o.size.x();
+  }
+  return 0.0;
+}
+
+InitialPlacement SampleInitialPlacement(const TaskSpec& task, core::Rng& rng) {
+  std::vector<double> radii;
+  for (const auto& o : task.objects) radii.push_back(FootprintRadius(o.spec));
+  for (const auto& a : task.articulated) radii.push_back(a.footprint_radius);
+  for (int attempt = 0; attempt < kMaxSpawnAttempts; ++attempt) {
+    InitialPlacement p;
+    std::vector<Eigen::Vector2d> xy;
+    for (const auto& o : task.objects) {
+      p.objects.push_back(Draw(o.spawn, rng));
+      xy.push_back(p.objects.back().xy);
+    }
+    for (const auto& a : task.articulated) {
+      p.articulated.push_back(Draw(a.spawn, rng));
+      xy.push_back(p.articulated.back().xy);
+    }
+    bool apart = true;
+    for (size_t i = 0; i < xy.size() && apart; ++i) {
+      for (size_t k = 0; k < i && apart; ++k) {
+        apart = (xy[i] - xy[k]).norm() >= radii[i] + radii[k] + task.spawn_clearance;
+      }
+    }
+    if (apart) return p;
+  }
+  throw InputError(task.source.string() + ": spawn: no placement keeps every footprint " +
+                   std::to_string(task.spawn_clearance) + " m apart after " +
+                   std::to_string(kMaxSpawnAttempts) + " draws; widen or separate the regions");
+}
+
+InitialPlacement DefaultPlacement(const TaskSpec& task) {
+  InitialPlacement p;
+  for (const auto& o : task.objects) p.objects.push_back(Default(o.spawn));
+  for (const auto& a : task.articulated) p.articulated.push_back(Default(a.spawn));
+  return p;
+}
+
+sim::WorldSpec MakeWorldSpec(const TaskSpec& task, const InitialPlacement& placement) {
+  if (placement.objects.size() != task.objects.size() ||
+      placement.articulated.size() != task.articulated.size()) {
+    throw InputError("placement for task '" + task.name + "' has " +
+                     std::to_string(placement.objects.size()) + " objects and " +
+                     std::to_string(placement.articulated.size()) +
+                     " articulated objects; the task has " + std::to_string(task.objects.size()) +
+                     " and " + std::to_string(task.articulated.size()));
+  }
+  sim::WorldSpec w;
+  w.physics = task.physics;
+  for (size_t i = 0; i < task.objects.size(); ++i) {
+    sim::ObjectSpec o = task.objects[i].spec;
+    o.xy = placement.objects[i].xy;
+    o.yaw = placement.objects[i].yaw;
+    w.objects.push_back(o);
+  }
+  for (size_t i = 0; i < task.articulated.size(); ++i) {
+    sim::ArticulatedSpec a = task.articulated[i].spec;
+    a.xy = placement.articulated[i].xy;
+    a.yaw = placement.articulated[i].yaw;
+    w.articulated.push_back(a);
+  }
+  return w;
+}
+
+}  // namespace axisbench::task

@@ -1,0 +1,3 @@
+axisbench_test(io_test
+  SOURCES demo_file_test.cpp
+  LIBS axisbench_io)

@@ -1,0 +1,157 @@
+"""scripts/inspect_demos.py on small files made here with h5py in the documented layout, then
+spoiled one way at a time. Run with /usr/bin/python3 -m pytest (Debian's h5py and numpy).
+The C++ side (io_test) runs the script on a file DemoWriter wrote."""
+
+import json
+import os
+import pathlib
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+import pytest
+
+ROOT = pathlib.Path(os.environ.get("AXISBENCH_ROOT") or pathlib.Path(__file__).parents[2])
+SCRIPT = ROOT / "scripts" / "inspect_demos.py"
+sys.path.insert(0, str(SCRIPT.parent))
+import inspect_demos  # noqa: E402
+
+VIEWS = ("agentview", "eye_in_hand")
+STATE_SIZE = 9
+HEIGHT, WIDTH = 4, 6
+
+
+def write_demo(data, k, steps, success=True):
+    g = data.create_group(f"demo_{k}")
+    g.attrs["seed"] = np.uint64(100 + k)
+    g.attrs["success"] = np.bool_(success)
+    g.create_dataset("actions", data=np.zeros((steps, 7), np.float32))
+    g.create_dataset("states", data=np.zeros((steps, STATE_SIZE), np.float64))
+    g.create_dataset("rewards", data=np.zeros(steps, np.uint8))
+    g.create_dataset("dones", data=np.eye(1, steps, steps - 1, dtype=np.uint8)[0])
+    obs = g.create_group("obs")
+    for key, n in (("ee_pos", 3), ("ee_ori", 3), ("gripper_states", 2), ("joint_states", 6)):
+        obs.create_dataset(key, data=np.zeros((steps, n)))
+    for view in VIEWS:
+        for kind in ("rgb", "axis_cue"):
+            obs.create_dataset(f"{view}_{kind}", data=np.zeros((steps, HEIGHT, WIDTH, 3), np.uint8),
+                               chunks=(1, HEIGHT, WIDTH, 3), compression="gzip")
+        obs.create_dataset(f"{view}_intrinsics", data=np.tile(np.eye(3), (steps, 1, 1)))
+        obs.create_dataset(f"{view}_extrinsics", data=np.tile(np.eye(4), (steps, 1, 1)))
+    g.attrs["num_samples"] = np.int64(steps)
+
+
+def make_file(path, steps=(5, 7, 3), successes=(True, True, False)):
+    with h5py.File(path, "w") as f:
+        data = f.create_group("data")
+        data.attrs["env_args"] = json.dumps({"env_name": "pick_up_bowl", "seed": 0})
+        data.attrs["total"] = np.int64(sum(steps))
+        for k, (n, ok) in enumerate(zip(steps, successes)):
+            write_demo(data, k, n, ok)
+    return path
+
+
+@pytest.fixture
+def good(tmp_path):
+    return make_file(tmp_path / "demos.hdf5")
+
+
+def test_a_good_file_passes_with_its_summary(good):
+    r = inspect_demos.inspect(good)
+    assert r["problems"] == []
+    assert r["ok"]
+    assert r["num_demos"] == 3 and r["num_success"] == 2
+    assert r["total"] == r["samples"] == 15
+    assert r["steps"] == {"min": 3, "mean": 5.0, "max": 7}
+    assert r["state_size"] == STATE_SIZE
+    assert r["keys"]["actions"] == {"shape": "(T,7)", "dtype": "float32"}
+    assert r["keys"]["obs/agentview_rgb"] == {"shape": f"(T,{HEIGHT},{WIDTH},3)", "dtype": "uint8"}
+    assert r["image_sizes"]["eye_in_hand_axis_cue"] == [[HEIGHT, WIDTH]]
+    assert r["env_args"]["env_name"] == "pick_up_bowl"
+
+
+def spoil_and_inspect(path, spoil, views=VIEWS):
+    with h5py.File(path, "r+") as f:
+        spoil(f)
+    return inspect_demos.inspect(path, views)
+
+
+def replace(f, key, value, **kwargs):
+    del f[key]
+    f.create_dataset(key, data=value, **kwargs)
+
+
+@pytest.mark.parametrize("spoil, expected", [
+    (lambda f: f["data/demo_1/obs"].__delitem__("ee_pos"), "data/demo_1/obs/ee_pos: missing"),
+    (lambda f: replace(f, "data/demo_0/actions", np.zeros((5, 7), np.float64)),
+     "data/demo_0/actions: dtype float64, expected float32"),
+    (lambda f: replace(f, "data/demo_0/actions", np.zeros((5, 6), np.float32)),
+     "data/demo_0/actions: shape (5, 6), expected (T,7)"),
+    (lambda f: f["data/demo_2"].attrs.__setitem__("num_samples", np.int64(4)),
+     "data/demo_2/actions: 3 rows, num_samples is 4"),
+    (lambda f: f["data"].attrs.__setitem__("total", np.int64(99)),
+     "data: total is 99 but the demos hold 15 samples"),
+    (lambda f: f["data/demo_0"].attrs.__delitem__("num_samples"),
+     "data/demo_0: attribute num_samples missing"),
+    (lambda f: replace(f, "data/demo_0/obs/agentview_rgb",
+                       np.zeros((5, HEIGHT, WIDTH), np.uint8), chunks=(1, HEIGHT, WIDTH),
+                       compression="gzip"),
+     "data/demo_0/obs/agentview_rgb: shape (5, 4, 6), expected (T,H,W,3) RGB"),
+    (lambda f: replace(f, "data/demo_0/obs/agentview_rgb",
+                       np.zeros((5, HEIGHT, WIDTH, 3), np.float32), chunks=(1, HEIGHT, WIDTH, 3),
+                       compression="gzip"),
+     "data/demo_0/obs/agentview_rgb: dtype float32, expected uint8"),
+    (lambda f: replace(f, "data/demo_0/obs/eye_in_hand_rgb",
+                       np.zeros((5, HEIGHT, WIDTH, 3), np.uint8)),
+     "data/demo_0/obs/eye_in_hand_rgb: chunks None, expected one frame per chunk"),
+    (lambda f: replace(f, "data/demo_1/obs/agentview_extrinsics", np.zeros((7, 4, 4))),
+     "data/demo_1/obs/agentview_extrinsics: last row is not [0, 0, 0, 1]"),
+    (lambda f: replace(f, "data/demo_1/states", np.zeros((7, STATE_SIZE + 1))),
+     "states: sizes differ between demos"),
+    (lambda f: f.move("data/demo_2", "data/demo_5"), "data: demos are not demo_0 .. demo_2"),
+    (lambda f: f["data"].attrs.__setitem__("env_args", "{not json"),
+     "data: env_args is not a JSON string"),
+])
+def test_each_kind_of_problem_is_named(good, spoil, expected):
+    r = spoil_and_inspect(good, spoil)
+    assert not r["ok"]
+    assert any(p.startswith(expected) for p in r["problems"]), r["problems"]
+
+
+def test_views_select_which_cameras_are_required(good):
+    def drop_wrist(f):
+        for k in [k for k in f["data/demo_0/obs"] if k.startswith("eye_in_hand")]:
+            del f["data/demo_0/obs"][k]
+    assert not spoil_and_inspect(good, drop_wrist)["ok"]
+    r = inspect_demos.inspect(good, ("agentview",))
+    assert r["problems"] == []
+
+
+def test_extra_obs_keys_are_listed_not_errors(good):
+    r = spoil_and_inspect(good, lambda f: f["data/demo_0/obs"].create_dataset(
+        "object_pose", data=np.zeros((5, 7))))
+    assert r["ok"] and r["extra_obs"] == ["object_pose"]
+
+
+def run_script(*args):
+    return subprocess.run([sys.executable, str(SCRIPT), *map(str, args)], capture_output=True,
+                          text=True, timeout=60)
+
+
+def test_command_line_json_and_exit_codes(good, tmp_path):
+    p = run_script(good, "--json")
+    assert p.returncode == 0, p.stderr
+    r = json.loads(p.stdout)
+    assert r["ok"] and r["num_demos"] == 3
+    p = run_script(good)
+    assert p.returncode == 0 and "3 demos (2 successful), 15 samples" in p.stdout
+    assert "steps per demo: min 3, mean 5.0, max 7" in p.stdout
+    with h5py.File(good, "r+") as f:
+        del f["data/demo_0/dones"]
+    p = run_script(good)
+    assert p.returncode == 1 and "data/demo_0/dones: missing" in p.stdout
+    junk = tmp_path / "junk.hdf5"
+    junk.write_text("not hdf5")
+    p = run_script(junk)
+    assert p.returncode == 2 and "cannot open as HDF5" in p.stderr
