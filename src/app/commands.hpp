@@ -12,6 +12,9 @@ void RegisterGraspDemo(CLI::App& app);
 void RegisterRender(CLI::App& app);
 void RegisterEval(CLI::App& app);
 void RegisterReport(CLI::App& app);
+void RegisterDemo(CLI::App& app);
+void RegisterReplay(CLI::App& app);
+void RegisterBenchDemo(CLI::App& bench);
 // `bench` is a group; each benchmark adds itself under it.
 void RegisterBenchPhysics(CLI::App& bench);
 void RegisterBenchRender(CLI::App& bench);

@@ -16,11 +16,14 @@ int main(int argc, char** argv) {
   axisbench::app::RegisterRender(app);
   axisbench::app::RegisterEval(app);
   axisbench::app::RegisterReport(app);
+  axisbench::app::RegisterDemo(app);
+  axisbench::app::RegisterReplay(app);
   CLI::App* bench = app.add_subcommand("bench", "measure one stage on this machine");
   bench->require_subcommand(1);
   axisbench::app::RegisterBenchPhysics(*bench);
   axisbench::app::RegisterBenchRender(*bench);
   axisbench::app::RegisterBenchPolicy(*bench);
+  axisbench::app::RegisterBenchDemo(*bench);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

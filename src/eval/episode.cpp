@@ -30,8 +30,9 @@ EpisodeStats RunEpisode(sim::World& world, Observer& observer, policy::Policy& p
       const auto tq = Clock::now();
       try {
         const policy::ActionChunk chunk =
-            policy.Act(options.render ? observer.ToPolicyObservation(frame, world)
-                                      : policy::Observation{});
+            policy.Act(options.render && options.build_observation
+                           ? observer.ToPolicyObservation(frame, world)
+                           : policy::Observation{});
         policy::ValidateActions(chunk);
         const size_t n = options.replan_steps > 0
                              ? std::min<size_t>(options.replan_steps, chunk.actions.size())
@@ -73,7 +74,9 @@ policy::ActionChunk ExpertPolicy::Act(const policy::Observation&) {
   const sim::Action a = expert_->Act(*world_);
   policy::ActionChunk chunk;
   policy::Action out;
-  for (int k = 0; k < policy::kActionDim; ++k) out[k] = a[k];
+  // Rounded to float32, as a served policy's actions arrive and as demonstrations store them,
+  // so a replay of the stored actions executes exactly what was executed.
+  for (int k = 0; k < policy::kActionDim; ++k) out[k] = static_cast<float>(a[k]);
   chunk.actions.push_back(out);
   return chunk;
 }

@@ -194,8 +194,14 @@ EvalSummary RunEvaluation(const EvalOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const fs::path episodes = o.out / kEpisodesFile;
   const int base = CountLines(episodes);
-  auto progress = [&] {
+  // A live line on a terminal; elsewhere (logs, CI) a line every 10 s.
+  const bool tty = isatty(2);
+  auto last_print = std::chrono::steady_clock::now() - std::chrono::hours(1);
+  auto progress = [&](bool final = false) {
     if (!o.progress) return;
+    const auto now_t = std::chrono::steady_clock::now();
+    if (!tty && !final && now_t - last_print < std::chrono::seconds(10)) return;
+    last_print = now_t;
     const auto recs = ReadEpisodes(o.out);
     int ok = 0;
     for (const auto& r : recs) ok += r["success"].get<bool>();
@@ -203,9 +209,9 @@ EvalSummary RunEvaluation(const EvalOptions& o) {
     const double min = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 60;
     const double rate = min > 0 ? now / min : 0;
     const int left = static_cast<int>(todo.size()) - now;
-    std::fprintf(stderr, "\reval: %d/%d done, success %d/%zu, %.1f episodes/min, ETA %.1f min   ",
-                 summary.already_done + now, summary.total, ok, recs.size(), rate,
-                 rate > 0 ? left / rate : 0.0);
+    std::fprintf(stderr, "%seval: %d/%d done, success %d/%zu, %.1f episodes/min, ETA %.1f min%s",
+                 tty ? "\r" : "", summary.already_done + now, summary.total, ok, recs.size(), rate,
+                 rate > 0 ? left / rate : 0.0, tty && !final ? "   " : "\n");
   };
 
   WorkerResult total;
@@ -263,8 +269,7 @@ EvalSummary RunEvaluation(const EvalOptions& o) {
       }
     }
   }
-  progress();
-  if (o.progress) std::fprintf(stderr, "\n");
+  progress(true);
   summary.ran = total.ran;
   summary.errors = total.errors;
   summary.stopped = total.stopped;

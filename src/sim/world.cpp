@@ -245,6 +245,10 @@ struct World::Impl {
   double time = 0.0;
   Eigen::VectorXd q_cmd;  // arm joint targets at the end of the last control period
   core::Pose tcp_target = core::Pose::Identity();
+  // Where BuildObjects creates the objects when non-empty (a state being restored): bodies
+  // born at their poses make the same broadphase, hence the same contact order, as a world
+  // that started there.
+  std::vector<core::Pose> start_object_poses;
   double finger_target = 0.0;  // the commanded master finger position (from the action)
   double finger_cmd = 0.0;     // what the motors track: follows the target at the joint's
                                // URDF speed limit, so a close command squeezes, not slams
@@ -499,7 +503,9 @@ struct World::Impl {
       btRigidBody::btRigidBodyConstructionInfo info(mass, nullptr, shape,
                                                     o.fixed ? btVector3(0, 0, 0)
                                                             : ToBt(g.inertia_diagonal));
-      info.m_startWorldTransform = ToBt(RestingPose(o, g, spec.table.top_z()));
+      info.m_startWorldTransform = ToBt(start_object_poses.empty()
+                                            ? RestingPose(o, g, spec.table.top_z())
+                                            : start_object_poses[i]);
       info.m_friction = o.friction;
       info.m_rollingFriction = o.rolling_friction;
       info.m_spinningFriction = o.spinning_friction;
@@ -875,7 +881,14 @@ void World::SetState(std::span<const double> state) {
                      std::to_string(state_size()));
   }
   Impl& s = *impl_;
+  const size_t objects_at = 1 + 2 * s.layout.movable_joints.size() + s.arm.dof() + kPoseSize + 2;
+  s.start_object_poses.clear();
+  for (int o = 0; o < num_objects(); ++o) {
+    s.start_object_poses.push_back(
+        ReadPose(state.subspan(objects_at + static_cast<size_t>(o) * kObjectStateSize, kPoseSize)));
+  }
   s.Reset();
+  s.start_object_poses.clear();
   size_t i = 0;
   s.time = state[i++];
   const int n = static_cast<int>(s.layout.movable_joints.size());

@@ -180,6 +180,16 @@ TEST(WorldTest, RestoredStateReplaysBitForBit) {
   EXPECT_EQ(Rollout(other, 9, 20), first);
 }
 
+TEST(WorldTest, AFreshWorldAndOneRestoredToItsStateStepIdentically) {
+  World fresh(DeterminismScene());
+  WorldSpec elsewhere = DeterminismScene();
+  elsewhere.objects[0].xy = {0.6, -0.2};
+  World restored(elsewhere);
+  restored.SetState(fresh.GetState());
+  ASSERT_EQ(restored.GetState(), fresh.GetState());
+  EXPECT_EQ(Rollout(restored, 4, 30), Rollout(fresh, 4, 30));
+}
+
 // Writes the final state of a fixed rollout to $AXB_ROLLOUT_OUT; run by the test below in
 // fresh processes. Skipped when run directly.
 TEST(WorldTest, WriteRolloutState) {

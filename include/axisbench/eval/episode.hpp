@@ -20,6 +20,7 @@ struct EpisodeOptions {
   int replan_steps = 0;         // actions of a chunk executed before asking again; 0: all
   bool stop_at_success = true;  // end at the first step the success predicate holds
   bool render = true;           // false: frames carry no images (policies that need none)
+  bool build_observation = true;  // false: the policy gets an empty map (in-process expert)
 };
 
 struct EpisodeStats {

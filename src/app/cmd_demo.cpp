@@ -1,0 +1,97 @@
+// `axisbench demo`, `axisbench replay` and `axisbench bench demo`.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include "axisbench/core/error.hpp"
+#include "axisbench/eval/demo.hpp"
+#include "commands.hpp"
+
+namespace axisbench::app {
+
+void RegisterDemo(CLI::App& app) {
+  auto* cmd = app.add_subcommand("demo", "record scripted-expert demonstrations to HDF5");
+  auto o = std::make_shared<eval::DemoOptions>();
+  auto task = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  auto quiet = std::make_shared<bool>(false);
+  cmd->add_option("--task", *task, "task file")->required();
+  cmd->add_option("--episodes", o->episodes, "episodes to run")->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", o->seed, "seed of the run");
+  cmd->add_option("--out", *out, "output HDF5 file")->required();
+  cmd->add_option("--workers", o->workers, "worker processes")->check(CLI::PositiveNumber);
+  cmd->add_flag("--keep-failed", o->keep_failed, "also store failed episodes");
+  cmd->add_flag("--quiet", *quiet, "no progress line");
+  cmd->callback([=] {
+    o->task = *task;
+    o->out = *out;
+    o->progress = !*quiet;
+    const eval::DemoSummary s = eval::GenerateDemos(*o);
+    std::printf("demo: %d episodes, %d kept, %d failed, %.1f demos/min -> %s\n", s.attempted,
+                s.kept, s.failed, s.demos_per_min(), out->c_str());
+  });
+}
+
+void RegisterReplay(CLI::App& app) {
+  auto* cmd = app.add_subcommand("replay", "replay a stored demonstration and check it");
+  auto file = std::make_shared<std::string>();
+  auto k = std::make_shared<int>(0);
+  cmd->add_option("file", *file, "demonstration HDF5 file")->required();
+  cmd->add_option("--demo", *k, "demo index")->check(CLI::NonNegativeNumber);
+  cmd->callback([=] {
+    const eval::ReplayResult r = eval::ReplayDemo(*file, *k);
+    std::printf("replay demo_%d: %d steps, max state difference %.3g (tolerance 1e-9), success "
+                "%s (stored %s): %s\n",
+                *k, r.steps, r.max_state_error, r.replayed_success ? "yes" : "no",
+                r.stored_success ? "yes" : "no", r.reproduced() ? "reproduced" : "NOT reproduced");
+    if (!r.reproduced()) throw Error("replay did not reproduce the stored demonstration");
+  });
+}
+
+void RegisterBenchDemo(CLI::App& bench) {
+  auto* cmd = bench.add_subcommand("demo", "demonstrations per minute, both views + cues");
+  auto task = std::make_shared<std::string>("tasks/pick_place_bowl.json");
+  auto episodes = std::make_shared<int>(6);
+  auto json = std::make_shared<bool>(false);
+  cmd->add_option("--task", *task, "task file");
+  cmd->add_option("--episodes", *episodes, "episodes per worker count")->check(CLI::PositiveNumber);
+  cmd->add_flag("--json", *json, "print one JSON object");
+  cmd->callback([=] {
+    nlohmann::json rows = nlohmann::json::array();
+    for (int w : {1, 2}) {
+      eval::DemoOptions o;
+      o.task = *task;
+      o.episodes = *episodes;
+      o.workers = w;
+      o.progress = false;
+      o.out = std::filesystem::temp_directory_path() /
+              ("axb_bench_demo_" + std::to_string(getpid()) + ".hdf5");
+      const eval::DemoSummary s = eval::GenerateDemos(o);
+      std::filesystem::remove(o.out);
+      rows.push_back({{"workers", w}, {"demos_per_min", s.demos_per_min()},
+                      {"episodes", s.attempted}, {"kept", s.kept}, {"wall_s", s.wall_s}});
+    }
+    if (*json) {
+      std::cout << nlohmann::json{{"benchmark", "demo"},
+                                  {"demos_per_min", rows[0]["demos_per_min"]},
+                                  {"by_workers", rows},
+                                  {"settings", {{"task", *task}, {"views", 2}, {"cues", 2}}}}
+                       .dump()
+                << "\n";
+      return;
+    }
+    std::printf("demo benchmark (%s, front + wrist RGB + cues, HDF5 with gzip images)\n",
+                task->c_str());
+    for (const auto& r : rows) {
+      std::printf("  workers %d: %6.1f demos/min (%d episodes, %d kept, %.1f s)\n",
+                  r["workers"].get<int>(), r["demos_per_min"].get<double>(),
+                  r["episodes"].get<int>(), r["kept"].get<int>(), r["wall_s"].get<double>());
+    }
+  });
+}
+
+}  // namespace axisbench::app

@@ -1,0 +1,252 @@
+#include "axisbench/eval/demo.hpp"
+
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "axisbench/core/error.hpp"
+#include "axisbench/core/resources.hpp"
+#include "axisbench/core/rng.hpp"
+#include "axisbench/eval/episode.hpp"
+#include "axisbench/io/demo_file.hpp"
+#include "axisbench/task/placement.hpp"
+#include "axisbench/task/success.hpp"
+
+namespace axisbench::eval {
+namespace {
+
+namespace fs = std::filesystem;
+
+void AppendImage(io::ImageSequence& seq, const core::Image& img) {
+  seq.height = img.height;
+  seq.width = img.width;
+  seq.rgb.insert(seq.rgb.end(), img.data.begin(), img.data.end());
+}
+
+void AppendArray(io::ArraySequence& seq, std::vector<int> shape, const double* v, int n) {
+  seq.frame_shape = std::move(shape);
+  seq.values.insert(seq.values.end(), v, v + n);
+}
+
+void AppendMatrix(io::ArraySequence& seq, const Eigen::MatrixXd& m) {
+  // Row-major, as numpy reads it.
+  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> r = m;
+  AppendArray(seq, {static_cast<int>(m.rows()), static_cast<int>(m.cols())}, r.data(),
+              static_cast<int>(r.size()));
+}
+
+// Records one step into `demo` (DESIGN.md's obs keys).
+void Record(io::DemoRecord& demo, const sim::World& world, const Frame& f, const sim::Action& a) {
+  for (int k = 0; k < 7; ++k) demo.actions.push_back(static_cast<float>(a[k]));
+  const std::vector<double> s = world.GetState();
+  demo.state_size = static_cast<int>(s.size());
+  demo.states.insert(demo.states.end(), s.begin(), s.end());
+  AppendImage(demo.images["agentview_rgb"], f.front.rgb);
+  AppendImage(demo.images["eye_in_hand_rgb"], f.wrist.rgb);
+  AppendImage(demo.images["agentview_axis_cue"], f.front.cue);
+  AppendImage(demo.images["eye_in_hand_axis_cue"], f.wrist.cue);
+  AppendArray(demo.arrays["ee_pos"], {3}, f.ee_pos.data(), 3);
+  AppendArray(demo.arrays["ee_ori"], {3}, f.ee_ori.data(), 3);
+  AppendArray(demo.arrays["gripper_states"], {2}, f.fingers.data(), 2);
+  AppendArray(demo.arrays["joint_states"], {static_cast<int>(f.joints.size())}, f.joints.data(),
+              static_cast<int>(f.joints.size()));
+  AppendMatrix(demo.arrays["agentview_intrinsics"], f.front.cue_camera.intrinsics.K());
+  AppendMatrix(demo.arrays["agentview_extrinsics"], f.front.cue_camera.T_cw());
+  AppendMatrix(demo.arrays["eye_in_hand_intrinsics"], f.wrist.cue_camera.intrinsics.K());
+  AppendMatrix(demo.arrays["eye_in_hand_extrinsics"], f.wrist.cue_camera.T_cw());
+}
+
+std::string EnvArgs(const task::TaskSpec& task, const DemoOptions& o) {
+  return core::Json{{"task", task::TaskToJson(task)},
+                    {"task_name", task.name},
+                    {"harness", "axisbench"},
+                    {"harness_version", core::Version()},
+                    {"seed", o.seed},
+                    {"episodes", o.episodes},
+                    {"keep_failed", o.keep_failed}}
+      .dump();
+}
+
+// Runs episodes k, k + n, k + 2n, ... into `path`; appends "index kept" lines to `log`.
+void RunDemoWorker(const DemoOptions& o, const task::TaskSpec& task, int k, int n,
+                   const fs::path& path, const fs::path& log) {
+  io::DemoWriter writer(path, EnvArgs(task, o));
+  std::unique_ptr<Observer> observer;
+  EpisodeOptions eo;
+  eo.build_observation = false;  // the expert reads the world, not the observation
+  for (int i = k; i < o.episodes; i += n) {
+    core::Rng rng = core::Rng::ForEpisode(o.seed, static_cast<uint64_t>(i));
+    const task::InitialPlacement placement = task::SampleInitialPlacement(task, rng);
+    const uint64_t expert_seed = rng.NextU64();
+    sim::World world(task::MakeWorldSpec(task, placement));
+    if (!observer) observer = std::make_unique<Observer>(task, world);
+    observer->SetEpisode(0.0, {}, expert_seed);
+    ExpertPolicy expert(task, world, expert_seed);
+    io::DemoRecord demo;
+    demo.seed = expert_seed;
+    const EpisodeStats s = RunEpisode(
+        world, *observer, expert, task, eo,
+        [&](const sim::World& w, const Frame& f, const sim::Action& a) { Record(demo, w, f, a); });
+    if (!s.error.empty()) throw Error("demo episode " + std::to_string(i) + ": " + s.error);
+    demo.success = s.success;
+    const int t = demo.num_samples();
+    demo.rewards.assign(t, 0);
+    demo.dones.assign(t, 0);
+    if (t > 0) {
+      demo.dones.back() = 1;
+      if (s.success) demo.rewards.back() = 1;
+    }
+    const bool keep = t > 0 && (s.success || o.keep_failed);
+    if (keep) writer.AddDemo(demo);
+    std::ofstream(log, std::ios::app) << i << " " << keep << " " << s.success << "\n";
+  }
+  writer.Close();
+}
+
+struct LogLine {
+  int index;
+  bool kept, success;
+};
+
+std::vector<LogLine> ReadLog(const fs::path& log) {
+  std::vector<LogLine> out;
+  std::ifstream in(log);
+  LogLine l;
+  while (in >> l.index >> l.kept >> l.success) out.push_back(l);
+  return out;
+}
+
+}  // namespace
+
+DemoSummary GenerateDemos(const DemoOptions& o) {
+  if (o.episodes < 1) throw InputError("--episodes must be at least 1");
+  if (o.workers < 1) throw InputError("--workers must be at least 1");
+  const task::TaskSpec task = task::LoadTask(o.task);
+  const auto t0 = std::chrono::steady_clock::now();
+  const int n = std::min(o.workers, o.episodes);
+  const fs::path work = o.out.string() + ".work";
+  fs::remove_all(work);
+  fs::create_directories(work);
+  std::vector<pid_t> pids;
+  std::fflush(nullptr);
+  for (int k = 0; k < n; ++k) {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      prctl(PR_SET_PDEATHSIG, SIGKILL);
+      int code = 0;
+      try {
+        RunDemoWorker(o, task, k, n, work / ("part" + std::to_string(k) + ".hdf5"),
+                      work / ("part" + std::to_string(k) + ".log"));
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "\ndemo worker %d: %s\n", k, e.what());
+        code = 1;
+      }
+      std::fflush(nullptr);
+      _exit(code);
+    }
+    if (pid < 0) throw Error("fork failed");
+    pids.push_back(pid);
+  }
+  const bool tty = isatty(2);
+  auto last_print = std::chrono::steady_clock::now() - std::chrono::hours(1);
+  auto progress = [&](bool final) {
+    if (!o.progress) return;
+    const auto now_t = std::chrono::steady_clock::now();
+    if (!tty && !final && now_t - last_print < std::chrono::seconds(10)) return;
+    last_print = now_t;
+    int done = 0, kept = 0;
+    for (int k = 0; k < n; ++k) {
+      for (const auto& l : ReadLog(work / ("part" + std::to_string(k) + ".log"))) {
+        ++done;
+        kept += l.kept;
+      }
+    }
+    const double min =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 60;
+    const double rate = min > 0 ? done / min : 0;
+    std::fprintf(stderr, "%sdemo: %d/%d done, %.1f episodes/min, ETA %.1f min, kept %d, failed %d%s",
+                 tty ? "\r" : "", done, o.episodes, rate,
+                 rate > 0 ? (o.episodes - done) / rate : 0.0, kept, done - kept,
+                 tty && !final ? "   " : "\n");
+  };
+  bool failed = false;
+  for (size_t k = 0; k < pids.size();) {
+    int status = 0;
+    const pid_t r = waitpid(pids[k], &status, WNOHANG);
+    if (r == 0) {
+      progress(false);
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      continue;
+    }
+    failed = failed || !WIFEXITED(status) || WEXITSTATUS(status) != 0;
+    ++k;
+  }
+  progress(true);
+  if (failed) throw Error("demo: a worker failed (see above); nothing written to " + o.out.string());
+
+  // Merge the parts in episode order.
+  DemoSummary summary;
+  std::vector<std::unique_ptr<io::DemoReader>> readers;
+  std::vector<std::vector<LogLine>> logs;
+  for (int k = 0; k < n; ++k) {
+    readers.push_back(std::make_unique<io::DemoReader>(work / ("part" + std::to_string(k) + ".hdf5")));
+    logs.push_back(ReadLog(work / ("part" + std::to_string(k) + ".log")));
+  }
+  io::DemoWriter writer(o.out, EnvArgs(task, o));
+  std::vector<int> next_line(n, 0), next_demo(n, 0);
+  for (int i = 0; i < o.episodes; ++i) {
+    const int k = i % n;
+    const LogLine& l = logs[k].at(next_line[k]++);
+    if (l.index != i) throw InternalError("demo merge: episode order");
+    ++summary.attempted;
+    summary.failed += !l.success;
+    if (!l.kept) continue;
+    writer.AddDemo(readers[k]->Read(next_demo[k]++, true));
+    ++summary.kept;
+  }
+  writer.Close();
+  readers.clear();
+  fs::remove_all(work);
+  summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return summary;
+}
+
+ReplayResult ReplayDemo(const fs::path& file, int k) {
+  const io::DemoReader reader(file);
+  const io::DemoRecord demo = reader.Read(k);
+  const core::Json env = core::Json::parse(reader.env_args());
+  const task::TaskSpec task = task::ParseTask(env.at("task"), file.string() + ": env_args.task");
+  sim::World world(task::MakeWorldSpec(task, task::DefaultPlacement(task)));
+  const int S = demo.state_size;
+  if (S != world.state_size()) {
+    throw InputError(file.string() + ": demo_" + std::to_string(k) + ": states have " +
+                     std::to_string(S) + " columns, this build's world has " +
+                     std::to_string(world.state_size()));
+  }
+  world.SetState(std::span(demo.states).subspan(0, S));
+  task::SuccessTracker tracker(task);
+  ReplayResult r;
+  r.stored_success = demo.success;
+  for (int t = 0; t < demo.num_samples(); ++t) {
+    const std::vector<double> s = world.GetState();
+    for (int j = 0; j < S; ++j) {
+      r.max_state_error = std::max(r.max_state_error, std::abs(s[j] - demo.states[t * S + j]));
+    }
+    sim::Action a;
+    for (int j = 0; j < 7; ++j) a[j] = demo.actions[t * 7 + j];
+    world.Step(a);
+    ++r.steps;
+    r.replayed_success = tracker.Update(world) || r.replayed_success;
+  }
+  return r;
+}
+
+}  // namespace axisbench::eval

@@ -1,0 +1,105 @@
+#include "axisbench/eval/demo.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "axisbench/core/camera.hpp"
+#include "axisbench/core/resources.hpp"
+#include "axisbench/eval/observer.hpp"
+#include "axisbench/io/demo_file.hpp"
+#include "axisbench/task/task_spec.hpp"
+#include "common/subprocess.hpp"
+
+namespace axisbench::eval {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kReplayTolerance = 1e-9;  // state entries (m, rad, m/s), same build
+
+class DemoTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("axb_demo_" + std::to_string(getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path Generate(const std::string& task, int workers, int episodes) {
+    DemoOptions o;
+    o.task = core::ResolveResource(task);
+    o.episodes = episodes;
+    o.seed = 5;
+    o.workers = workers;
+    o.progress = false;
+    o.out = dir_ / (fs::path(task).stem().string() + "_w" + std::to_string(workers) + ".hdf5");
+    const DemoSummary s = GenerateDemos(o);
+    EXPECT_EQ(s.attempted, episodes);
+    EXPECT_EQ(s.kept, episodes);  // the expert succeeds on these seeds
+    EXPECT_FALSE(fs::exists(o.out.string() + ".partial"));
+    return o.out;
+  }
+  fs::path dir_;
+};
+
+TEST_F(DemoTest, WorkerCountDoesNotChangeTheFileAndEveryDemoReplays) {
+  const fs::path one = Generate("tasks/pick_up_bowl.json", 1, 3);
+  const fs::path two = Generate("tasks/pick_up_bowl.json", 2, 3);
+  const io::DemoReader a(one), b(two);
+  ASSERT_EQ(a.num_demos(), 3);
+  ASSERT_EQ(b.num_demos(), 3);
+  for (int k = 0; k < 3; ++k) {
+    const io::DemoRecord da = a.Read(k), db = b.Read(k);
+    EXPECT_EQ(da.actions, db.actions);
+    EXPECT_EQ(da.states, db.states);
+    EXPECT_EQ(da.seed, db.seed);
+    const ReplayResult r = ReplayDemo(one, k);
+    EXPECT_LE(r.max_state_error, kReplayTolerance);
+    EXPECT_TRUE(r.stored_success);
+    EXPECT_EQ(r.replayed_success, r.stored_success);
+    EXPECT_EQ(r.steps, da.num_samples());
+  }
+  const auto env = nlohmann::json::parse(a.env_args());
+  EXPECT_EQ(env["task_name"], "pick_up_bowl");
+  EXPECT_EQ(env["seed"], 5);
+  // The Python checker accepts the file.
+  const auto check = testing::RunProcess(
+      {"/usr/bin/python3", (core::ResourceRoot() / "scripts/inspect_demos.py").string(),
+       one.string(), "--json"});
+  EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
+}
+
+TEST_F(DemoTest, AKnownColourObjectLandsWhereTheCameraModelPutsIt) {
+  // The pear is a green sphere: at step 0 the pixel where the stored front camera projects its
+  // centre is green, in the stored image read back with row 0 at the top.
+  const fs::path file = Generate("tasks/pick_up_pear.json", 1, 1);
+  const io::DemoReader reader(file);
+  const io::DemoRecord demo = reader.Read(0, true);
+  const task::TaskSpec task = task::LoadTask(core::ResolveResource("tasks/pick_up_pear.json"));
+  const auto& images = demo.images.at("agentview_rgb");
+  const auto& K = demo.arrays.at("agentview_intrinsics").values;    // row-major, step 0 first
+  const auto& T = demo.arrays.at("agentview_extrinsics").values;
+  core::Camera camera;
+  camera.intrinsics = IntrinsicsOf(task.cameras.front.intrinsics);
+  EXPECT_DOUBLE_EQ(K[0], camera.intrinsics.fx);
+  Eigen::Matrix4d T_cw;
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) T_cw(r, c) = T[4 * r + c];
+  }
+  camera.X_WC.matrix() = T_cw.inverse();
+  // The pear's centre: the first object's position in the stored state.
+  const int object_at = demo.state_size - 20;  // one object: 20 state entries, last
+  const Eigen::Vector3d p(demo.states[object_at], demo.states[object_at + 1],
+                          demo.states[object_at + 2]);
+  const auto px = camera.Project(p);
+  ASSERT_TRUE(px.has_value());
+  const int u = static_cast<int>(std::lround(px->x())), v = static_cast<int>(std::lround(px->y()));
+  ASSERT_TRUE(u >= 0 && u < images.width && v >= 0 && v < images.height);
+  const uint8_t* rgb = &images.rgb[(static_cast<size_t>(v) * images.width + u) * 3];
+  EXPECT_GT(rgb[1], rgb[0] + 20) << "pixel (" << u << ", " << v << ") is not the pear's green";
+  EXPECT_GT(rgb[1], rgb[2] + 20);
+}
+
+}  // namespace
+}  // namespace axisbench::eval
