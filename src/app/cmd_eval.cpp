@@ -28,8 +28,14 @@ void RegisterEval(CLI::App& app) {
   cmd->add_option("--limit", o->limit, "run at most K of the missing episodes");
   cmd->add_option("--request-timeout", o->request_timeout_s, "seconds per policy request");
   cmd->add_option("--connect-timeout", o->connect_timeout_s, "seconds to reach the server");
+  auto video = std::make_shared<std::string>("none");
+  cmd->add_option("--video", *video, "MP4 rollouts: none | failures | all")
+      ->check(CLI::IsMember({"none", "failures", "all"}));
   cmd->add_flag("--quiet", *quiet, "no progress line");
   cmd->callback([=] {
+    o->video = *video == "all"        ? eval::EvalOptions::Video::kAll
+               : *video == "failures" ? eval::EvalOptions::Video::kFailures
+                                      : eval::EvalOptions::Video::kNone;
     o->task = *task;
     o->sweep = *sweep;
     o->out = *out;

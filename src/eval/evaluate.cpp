@@ -17,6 +17,7 @@
 #include "axisbench/core/error.hpp"
 #include "axisbench/eval/episode.hpp"
 #include "axisbench/eval/report.hpp"
+#include "axisbench/io/video.hpp"
 #include "axisbench/policy/client.hpp"
 #include "axisbench/policy/remote_policy.hpp"
 #include "axisbench/task/placement.hpp"
@@ -119,7 +120,25 @@ WorkerResult RunWorker(const EvalOptions& o, const task::TaskSpec& task, const S
     if (!observer) observer = std::make_unique<Observer>(task, *world, sweep.observation);
     observer->SetEpisode(sweep.azimuth_offsets_deg[e.azimuth], sweep.perturbations[e.perturbation],
                          e.seed);
-    const EpisodeStats s = RunEpisode(*world, *observer, remote, task, eo);
+    std::unique_ptr<io::VideoWriter> video;
+    StepCallback record;
+    core::Image tile;
+    const fs::path video_path =
+        o.out / "videos" / ("episode_" + std::to_string(index) + ".mp4");
+    if (o.video != EvalOptions::Video::kNone) {
+      fs::create_directories(video_path.parent_path());
+      video = std::make_unique<io::VideoWriter>(video_path, task.physics.control_hz);
+      record = [&](const sim::World&, const Frame& f, const sim::Action&) {
+        const core::Image* views[] = {&f.front.rgb, &f.wrist.rgb, &f.front.cue, &f.wrist.cue};
+        io::TileHorizontally(views, &tile);
+        video->Add(tile);
+      };
+    }
+    const EpisodeStats s = RunEpisode(*world, *observer, remote, task, eo, record);
+    if (video && video->frames() > 0 &&
+        (o.video == EvalOptions::Video::kAll || !s.success)) {
+      video->Close();
+    }
     AppendLine(o.out / kEpisodesFile, EpisodeRecord(sweep, e, s).dump());
     ++r.ran;
     if (!s.error.empty()) {

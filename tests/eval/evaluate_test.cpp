@@ -73,11 +73,19 @@ class EvaluateTest : public ::testing::Test {
 
 TEST_F(EvaluateTest, OracleSucceedsZeroFailsAndTheReportCountsTheEpisodes) {
   auto oracle = Server({"--policy", "oracle", "--target", "bowl"});
-  const auto r = Eval(oracle.url(), dir_ / "oracle", {"--privileged"});
+  const auto r = Eval(oracle.url(), dir_ / "oracle", {"--privileged", "--video", "failures"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const Json report = core::ReadJsonFile(dir_ / "oracle" / "report.json");
   EXPECT_GE(report["overall"]["success_rate"].get<double>(), kMinOracleRate);
   EXPECT_TRUE(fs::exists(dir_ / "oracle" / "heatmap_+0.png"));
+  int oracle_videos = 0;
+  if (fs::exists(dir_ / "oracle" / "videos")) {
+    for (const auto& f : fs::directory_iterator(dir_ / "oracle" / "videos")) {
+      (void)f;
+      ++oracle_videos;
+    }
+  }
+  EXPECT_EQ(oracle_videos, 16 - report["overall"]["successes"].get<int>());  // failures only
 
   // The report's numbers are a count over episodes.jsonl.
   int n = 0, k = 0, inside = 0;
@@ -100,8 +108,16 @@ TEST_F(EvaluateTest, OracleSucceedsZeroFailsAndTheReportCountsTheEpisodes) {
   EXPECT_DOUBLE_EQ(report["overall"]["wilson95"][1].get<double>(), hi);
 
   auto zero = Server({"--policy", "zero"});
-  const auto z = Eval(zero.url(), dir_ / "zero");
+  const auto z = Eval(zero.url(), dir_ / "zero", {"--video", "failures"});
   ASSERT_EQ(z.exit_code, 0) << z.err;
+  // Every failed episode has a video: front | wrist | front cue | wrist cue, one frame a step.
+  const auto probe = testing::RunProcess(
+      {"/usr/bin/python3", "-c",
+       "import cv2,sys; c=cv2.VideoCapture(sys.argv[1]); n=0; w=0\n"
+       "while True:\n ok,f=c.read()\n if not ok: break\n n+=1; w=f.shape[1]\nprint(n, w)",
+       (dir_ / "zero" / "videos" / "episode_0.mp4").string()});
+  EXPECT_EQ(probe.out, "80 1024\n") << probe.err;  // max_steps 80, four 256-px views
+  EXPECT_FALSE(fs::exists(dir_ / "zero" / "videos" / "episode_0.partial.mp4"));
   const Json zr = core::ReadJsonFile(dir_ / "zero" / "report.json");
   EXPECT_EQ(zr["overall"]["successes"].get<int>(), 0);
   EXPECT_EQ(zr["overall"]["episodes"].get<int>(), 16);

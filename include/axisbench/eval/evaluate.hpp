@@ -24,6 +24,8 @@ struct EvalOptions {
   int max_consecutive_errors = 3;  // a worker stops after this many error episodes in a row
   bool progress = true;            // a live progress line on stderr
   bool privileged = false;         // add privileged/* keys (overrides the sweep's setting)
+  enum class Video { kNone, kFailures, kAll };
+  Video video = Video::kNone;      // DIR/videos/episode_<index>.mp4: front | wrist | cues
 };
 
 struct EvalSummary {
