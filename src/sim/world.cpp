@@ -105,6 +105,16 @@ struct RobotLayout {
 
 namespace {
 
+// Pose of Bullet body `body` (-1: the base) of `mb`, recomputed from the joint positions so it
+// is exact and current.
+core::Pose BodyPoseOf(const btMultiBody* mb, int body) {
+  if (body < 0) return FromBt(mb->getBaseWorldTransform());
+  btTransform X;
+  X.setOrigin(mb->localPosToWorld(body, btVector3(0, 0, 0)));
+  X.setBasis(mb->localFrameToWorld(body, btMatrix3x3::getIdentity()));
+  return FromBt(X);
+}
+
 RobotLayout BuildLayout(const RobotModel& model, int gripper_root_link) {
   RobotLayout layout;
   const int n = static_cast<int>(model.links.size());
@@ -629,16 +639,7 @@ struct World::Impl {
     ApplyTargets(q_cmd, Eigen::VectorXd::Zero(arm.dof()));
   }
 
-  core::Pose BodyPose(int body) const { return BodyPose(phys->robot.get(), body); }
-
-  static core::Pose BodyPose(const btMultiBody* mb, int body) {
-    if (body < 0) return FromBt(mb->getBaseWorldTransform());
-    // Recompute from joint positions so the pose is exact and current.
-    btTransform X;
-    X.setOrigin(mb->localPosToWorld(body, btVector3(0, 0, 0)));
-    X.setBasis(mb->localFrameToWorld(body, btMatrix3x3::getIdentity()));
-    return FromBt(X);
-  }
+  core::Pose BodyPose(int body) const { return BodyPoseOf(phys->robot.get(), body); }
 
   core::Pose LinkPose(int link) const {
     return BodyPose(layout.links[link].body) * layout.links[link].X_BL;
@@ -750,7 +751,7 @@ void World::SetArticulatedJointPosition(int i, const std::string& joint, double 
 core::Pose World::ArticulatedLinkPose(int i, const std::string& link) const {
   const auto& a = impl_->articulated.at(i);
   const auto& placement = a.layout.links[a.model.LinkIndex(link)];
-  return Impl::BodyPose(impl_->phys->articulated[i].get(), placement.body) * placement.X_BL;
+  return BodyPoseOf(impl_->phys->articulated[i].get(), placement.body) * placement.X_BL;
 }
 
 const RobotModel& World::articulated_model(int i) const { return impl_->articulated.at(i).model; }
@@ -917,6 +918,40 @@ void World::SetState(std::span<const double> state) {
   s.SyncColliders();
 }
 
+namespace {
+
+void AppendLinkVisuals(const RobotModel& m, int segment, const std::string& prefix,
+                       std::vector<core::VisualShape>& out) {
+  for (const auto& link : m.links) {
+    for (const auto& v : link.visuals) {
+      core::VisualShape shape;
+      shape.kind = v.geometry.kind;
+      shape.size = v.geometry.size;
+      shape.mesh_path = v.geometry.mesh_path;
+      shape.mesh_scale = v.geometry.mesh_scale;
+      shape.rgba = v.rgba;
+      shape.segment_id = segment;
+      shape.name = prefix + link.name;
+      out.push_back(shape);
+    }
+  }
+}
+
+// World poses of the visuals AppendLinkVisuals lists, in the same order.
+void AppendLinkPoses(const RobotModel& m, const RobotLayout& layout, const btMultiBody& mb,
+                     std::vector<core::Pose>& out) {
+  std::vector<core::Pose> bodies(layout.bodies.size());
+  for (size_t b = 0; b < bodies.size(); ++b) {
+    bodies[b] = BodyPoseOf(&mb, static_cast<int>(b) - 1);
+  }
+  for (size_t l = 0; l < m.links.size(); ++l) {
+    const core::Pose X_WL = bodies[layout.links[l].body + 1] * layout.links[l].X_BL;
+    for (const auto& v : m.links[l].visuals) out.push_back(X_WL * v.X_LG);
+  }
+}
+
+}  // namespace
+
 core::VisualModel World::VisualModel() const {
   const Impl& s = *impl_;
   core::VisualModel out;
@@ -927,19 +962,7 @@ core::VisualModel World::VisualModel() const {
   table.segment_id = kTableSegment;
   table.name = "table";
   out.shapes.push_back(table);
-  for (const auto& link : s.model.links) {
-    for (const auto& v : link.visuals) {
-      core::VisualShape shape;
-      shape.kind = v.geometry.kind;
-      shape.size = v.geometry.size;
-      shape.mesh_path = v.geometry.mesh_path;
-      shape.mesh_scale = v.geometry.mesh_scale;
-      shape.rgba = v.rgba;
-      shape.segment_id = kRobotSegment;
-      shape.name = "robot/" + link.name;
-      out.shapes.push_back(shape);
-    }
-  }
+  AppendLinkVisuals(s.model, kRobotSegment, "robot/", out.shapes);
   for (size_t i = 0; i < s.spec.objects.size(); ++i) {
     for (const auto& p : s.object_geometry[i].pieces) {
       core::VisualShape shape;
@@ -952,19 +975,9 @@ core::VisualModel World::VisualModel() const {
     }
   }
   for (size_t i = 0; i < s.articulated.size(); ++i) {
-    for (const auto& link : s.articulated[i].model.links) {
-      for (const auto& v : link.visuals) {
-        core::VisualShape shape;
-        shape.kind = v.geometry.kind;
-        shape.size = v.geometry.size;
-        shape.mesh_path = v.geometry.mesh_path;
-        shape.mesh_scale = v.geometry.mesh_scale;
-        shape.rgba = v.rgba;
-        shape.segment_id = kFirstObjectSegment + num_objects() + static_cast<int>(i);
-        shape.name = s.spec.articulated[i].name + "/" + link.name;
-        out.shapes.push_back(shape);
-      }
-    }
+    AppendLinkVisuals(s.articulated[i].model,
+                      kFirstObjectSegment + num_objects() + static_cast<int>(i),
+                      s.spec.articulated[i].name + "/", out.shapes);
   }
   return out;
 }
@@ -975,24 +988,14 @@ core::VisualFrame World::VisualFrame() const {
   core::Pose X_table = core::Pose::Identity();
   X_table.translation() = s.spec.table.center;
   out.X_WS.push_back(X_table);
-  std::vector<core::Pose> bodies(s.layout.bodies.size());
-  for (size_t b = 0; b < bodies.size(); ++b) bodies[b] = s.BodyPose(static_cast<int>(b) - 1);
-  for (size_t l = 0; l < s.model.links.size(); ++l) {
-    const core::Pose X_WL = bodies[s.layout.links[l].body + 1] * s.layout.links[l].X_BL;
-    for (const auto& v : s.model.links[l].visuals) out.X_WS.push_back(X_WL * v.X_LG);
-  }
+  AppendLinkPoses(s.model, s.layout, *s.phys->robot, out.X_WS);
   for (size_t i = 0; i < s.spec.objects.size(); ++i) {
     const core::Pose X_WO = ObjectPose(static_cast<int>(i));
     for (const auto& p : s.object_geometry[i].pieces) out.X_WS.push_back(X_WO * p.X_OP);
   }
   for (size_t i = 0; i < s.articulated.size(); ++i) {
-    const auto& a = s.articulated[i];
-    for (size_t l = 0; l < a.model.links.size(); ++l) {
-      const core::Pose X_WL =
-          Impl::BodyPose(s.phys->articulated[i].get(), a.layout.links[l].body) *
-          a.layout.links[l].X_BL;
-      for (const auto& v : a.model.links[l].visuals) out.X_WS.push_back(X_WL * v.X_LG);
-    }
+    AppendLinkPoses(s.articulated[i].model, s.articulated[i].layout, *s.phys->articulated[i],
+                    out.X_WS);
   }
   return out;
 }

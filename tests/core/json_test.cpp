@@ -1,3 +1,4 @@
+#include "common/errors.hpp"
 #include "axisbench/core/json.hpp"
 
 #include <gtest/gtest.h>
@@ -11,14 +12,7 @@
 namespace axisbench::core {
 namespace {
 
-std::string MessageOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using axisbench::testing::MessageOf;
 
 TEST(JsonPathTest, ErrorsNameSourceAndKeyPath) {
   const Json doc = Json::parse(R"({"objects": [{"mass": "heavy", "size": 2.0}], "n": 1.5})");

@@ -1,3 +1,4 @@
+#include "common/errors.hpp"
 #include "axisbench/io/demo_file.hpp"
 
 #include <gtest/gtest.h>
@@ -13,6 +14,8 @@
 
 namespace axisbench::io {
 namespace {
+
+using axisbench::testing::MessageOf;
 
 constexpr int kHeight = 4, kWidth = 6;  // tiny images, pixels
 constexpr int kStateSize = 11;
@@ -171,19 +174,10 @@ TEST_F(DemoFileTest, AKilledWriterLeavesTheFlushedDemosReadable) {
   ExpectSameDemo(MakeDemo(1, 6), r.Read(1, true));
 }
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
-
 TEST_F(DemoFileTest, InconsistentShapesAreRefusedNamingTheDataset) {
   DemoWriter w(dir_ / "bad.hdf5", kEnvArgs);
   auto expect = [&](DemoRecord d, const std::string& what) {
-    const std::string msg = ErrorOf([&] { w.AddDemo(d); });
+    const std::string msg = MessageOf([&] { w.AddDemo(d); });
     EXPECT_NE(msg.find(what), std::string::npos) << msg;
   };
   DemoRecord d = MakeDemo(0, 4);
@@ -211,10 +205,10 @@ TEST_F(DemoFileTest, InconsistentShapesAreRefusedNamingTheDataset) {
 }
 
 TEST_F(DemoFileTest, ReaderRefusesWhatIsNotADemoFile) {
-  EXPECT_NE(ErrorOf([&] { DemoReader r(dir_ / "missing.hdf5"); }).find("file not found"),
+  EXPECT_NE(MessageOf([&] { DemoReader r(dir_ / "missing.hdf5"); }).find("file not found"),
             std::string::npos);
   std::ofstream(dir_ / "junk.hdf5") << "not hdf5";
-  EXPECT_NE(ErrorOf([&] { DemoReader r(dir_ / "junk.hdf5"); }).find("not a readable HDF5 file"),
+  EXPECT_NE(MessageOf([&] { DemoReader r(dir_ / "junk.hdf5"); }).find("not a readable HDF5 file"),
             std::string::npos);
 }
 

@@ -1,5 +1,6 @@
 // Integration tests: the real scripts/serve_policy.py as a child process on a free loopback
 // port (LocalPolicyServer stops it when the test ends, pass or fail).
+#include "common/errors.hpp"
 #include "axisbench/policy/client.hpp"
 
 #include <arpa/inet.h>
@@ -20,6 +21,8 @@
 namespace axisbench::policy {
 namespace {
 
+using axisbench::testing::MessageOf;
+
 using Clock = std::chrono::steady_clock;
 
 // Short timeouts keep the fault tests fast; the slack absorbs a loaded test machine.
@@ -27,16 +30,6 @@ constexpr double kRequestTimeoutS = 0.5;
 constexpr double kConnectTimeoutS = 0.5;
 constexpr double kTimingSlackS = 1.5;
 constexpr double kStartupDelayS = 0.7;
-
-template <typename E>
-std::string MessageOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e.what();
-  }
-  return "(nothing thrown)";
-}
 
 bool Contains(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;

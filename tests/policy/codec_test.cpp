@@ -1,3 +1,4 @@
+#include "common/errors.hpp"
 #include "axisbench/policy/codec.hpp"
 
 #include <gtest/gtest.h>
@@ -13,17 +14,10 @@
 namespace axisbench::policy {
 namespace {
 
+using axisbench::testing::MessageOf;
+
 using test::ArrayMessage;
 using test::MixedMessage;
-
-std::string InputErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
 
 TEST(policyCodec, ArraysRoundTripExactly) {
   const Map m = ArrayMessage();
@@ -72,15 +66,15 @@ std::vector<uint8_t> SmallArrayMessage() {
 TEST(policyCodec, RefusesTruncatedInput) {
   std::vector<uint8_t> bytes = SmallArrayMessage();
   bytes.resize(bytes.size() - 5);
-  EXPECT_EQ(InputErrorOf([&] { Decode(bytes, "policy reply"); }),
+  EXPECT_EQ(MessageOf([&] { Decode(bytes, "policy reply"); }),
             "policy reply: truncated message (" + std::to_string(bytes.size()) + " bytes)");
-  EXPECT_EQ(InputErrorOf([&] { Decode({}, "policy reply"); }), "policy reply: empty message");
+  EXPECT_EQ(MessageOf([&] { Decode({}, "policy reply"); }), "policy reply: empty message");
 }
 
 TEST(policyCodec, RefusesTrailingBytes) {
   std::vector<uint8_t> bytes = SmallArrayMessage();
   bytes.push_back(0xc0);
-  EXPECT_EQ(InputErrorOf([&] { Decode(bytes, "policy reply"); }),
+  EXPECT_EQ(MessageOf([&] { Decode(bytes, "policy reply"); }),
             "policy reply: 1 trailing bytes after the message");
 }
 
@@ -91,9 +85,9 @@ TEST(policyCodec, RefusesDataShapeMismatch) {
   const Value forged = Map{
       {"observation/image",
        Map{{"__ndarray__", true}, {"data", Bytes(100)}, {"dtype", "<f4"}, {"shape", Array{2, 3}}}}};
-  EXPECT_EQ(InputErrorOf([&] { Decode(Encode(forged), "policy reply"); }),
+  EXPECT_EQ(MessageOf([&] { Decode(Encode(forged), "policy reply"); }),
             "policy reply: observation/image: data holds 100 bytes, shape [2,3] of <f4 needs 24");
-  EXPECT_EQ(InputErrorOf([&] {
+  EXPECT_EQ(MessageOf([&] {
               Encode(Map{{"observation/state", bad}}, "policy request");
             }),
             "policy request: observation/state: data holds 100 bytes, shape [2,3] of <f4 needs 24");
@@ -103,7 +97,7 @@ TEST(policyCodec, RefusesUnknownDtype) {
   const Value forged =
       Map{{"actions",
            Map{{"__ndarray__", true}, {"data", Bytes(16)}, {"dtype", "<c8"}, {"shape", Array{2}}}}};
-  const std::string msg = InputErrorOf([&] { Decode(Encode(forged), "policy reply"); });
+  const std::string msg = MessageOf([&] { Decode(Encode(forged), "policy reply"); });
   EXPECT_EQ(msg.rfind("policy reply: actions: unsupported dtype \"<c8\" (supported: |b1", 0), 0u)
       << msg;
 }
@@ -111,7 +105,7 @@ TEST(policyCodec, RefusesUnknownDtype) {
 TEST(policyCodec, RefusesMalformedNdArrays) {
   const auto decode = [](Map array) {
     array["__ndarray__"] = true;
-    return InputErrorOf([&] { Decode(Encode(Map{{"x", array}}), "m"); });
+    return MessageOf([&] { Decode(Encode(Map{{"x", array}}), "m"); });
   };
   EXPECT_EQ(decode({{"dtype", "<f4"}, {"shape", Array{}}}),
             "m: x: ndarray without a \"data\" entry");
@@ -125,7 +119,7 @@ TEST(policyCodec, RefusesOversizeMessages) {
   const std::vector<uint8_t> bytes = SmallArrayMessage();
   DecodeLimits limits;
   limits.max_message_bytes = 10;
-  EXPECT_EQ(InputErrorOf([&] { Decode(bytes, "policy reply", limits); }),
+  EXPECT_EQ(MessageOf([&] { Decode(bytes, "policy reply", limits); }),
             "policy reply: message of " + std::to_string(bytes.size()) +
                 " bytes exceeds the maximum of 10 bytes");
 }
@@ -133,19 +127,19 @@ TEST(policyCodec, RefusesOversizeMessages) {
 TEST(policyCodec, RefusesForgedSizesDeepNestingAndOddKeys) {
   // array32 header declaring 2^32-1 elements, followed by nothing.
   const std::vector<uint8_t> forged = {0xdd, 0xff, 0xff, 0xff, 0xff, 0x01};
-  EXPECT_NE(InputErrorOf([&] { Decode(forged, "m"); }).find("m: malformed msgpack"),
+  EXPECT_NE(MessageOf([&] { Decode(forged, "m"); }).find("m: malformed msgpack"),
             std::string::npos);
   Value deep = 1;
   for (int i = 0; i < 40; ++i) deep = Array{deep};
   DecodeLimits limits;
   limits.max_depth = 32;
-  EXPECT_EQ(InputErrorOf([&] { Decode(Encode(deep), "m", limits); }),
+  EXPECT_EQ(MessageOf([&] { Decode(Encode(deep), "m", limits); }),
             "m: nested deeper than 32 levels");
   const std::vector<uint8_t> int_key = {0x81, 0x01, 0x02};  // {1: 2}
-  EXPECT_EQ(InputErrorOf([&] { Decode(int_key, "m"); }),
+  EXPECT_EQ(MessageOf([&] { Decode(int_key, "m"); }),
             "m: map key of type integer (keys must be str or bin)");
   const std::vector<uint8_t> big = {0xcf, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff};
-  EXPECT_EQ(InputErrorOf([&] { Decode(big, "m"); }),
+  EXPECT_EQ(MessageOf([&] { Decode(big, "m"); }),
             "m: integer 18446744073709551615 out of range (int64)");
 }
 

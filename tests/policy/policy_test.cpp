@@ -1,3 +1,4 @@
+#include "common/errors.hpp"
 #include "axisbench/policy/policy.hpp"
 
 #include <gtest/gtest.h>
@@ -11,15 +12,7 @@
 namespace axisbench::policy {
 namespace {
 
-template <typename E>
-std::string MessageOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e.what();
-  }
-  return "(nothing thrown)";
-}
+using axisbench::testing::MessageOf;
 
 TEST(policyActions, SingleActionAndChunksParse) {
   const std::vector<float> one = {0.1f, 0.2f, 0.3f, 0.0f, 0.0f, 0.5f, -1.0f};

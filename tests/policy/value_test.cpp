@@ -1,3 +1,4 @@
+#include "common/errors.hpp"
 #include "axisbench/policy/value.hpp"
 
 #include <gtest/gtest.h>
@@ -11,14 +12,7 @@
 namespace axisbench::policy {
 namespace {
 
-std::string InputErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
+using axisbench::testing::MessageOf;
 
 TEST(policyValue, BuildersHoldRowMajorData) {
   const std::vector<float> f = {1.5f, -2.0f, 3.25f, 0.0f, 1e-3f, 7.0f};
@@ -51,12 +45,12 @@ TEST(policyValue, MatrixIsWrittenRowMajorWhateverEigensOrder) {
 
 TEST(policyValue, ValidateNamesSizeShapeAndDtype) {
   NdArray a{"<f4", {2, 3}, std::vector<uint8_t>(100)};
-  EXPECT_EQ(InputErrorOf([&] { a.Validate("policy reply: observation/image"); }),
+  EXPECT_EQ(MessageOf([&] { a.Validate("policy reply: observation/image"); }),
             "policy reply: observation/image: data holds 100 bytes, shape [2,3] of <f4 needs 24");
   a.dtype = ">f4";
-  EXPECT_NE(InputErrorOf([&] { a.Validate("x"); }).find("x: unsupported dtype \">f4\""),
+  EXPECT_NE(MessageOf([&] { a.Validate("x"); }).find("x: unsupported dtype \">f4\""),
             std::string::npos);
-  EXPECT_NE(InputErrorOf([&] {
+  EXPECT_NE(MessageOf([&] {
               NdArray::FromFloat32({2, 2}, std::vector<float>(3));
             }).find("given 3 elements, the shape needs 4"),
             std::string::npos);
@@ -67,7 +61,7 @@ TEST(policyValue, ValidateNamesSizeShapeAndDtype) {
   EXPECT_NO_THROW(scalar.Validate("x"));
   // A forged shape must not wrap around to the data size.
   const NdArray huge{"<f8", {int64_t{1} << 62, 4}, {}};
-  EXPECT_NE(InputErrorOf([&] { huge.Validate("x"); }).find("needs more than 2^64"),
+  EXPECT_NE(MessageOf([&] { huge.Validate("x"); }).find("needs more than 2^64"),
             std::string::npos);
 }
 
@@ -76,14 +70,14 @@ TEST(policyValue, ConvertsEveryIntegerDtype) {
   EXPECT_EQ(i4.AsFloat64(), (std::vector<double>{-1.0, 5.0}));
   const NdArray b1{"|b1", {3}, {1, 0, 1}};
   EXPECT_EQ(b1.AsFloat64(), (std::vector<double>{1.0, 0.0, 1.0}));
-  EXPECT_NE(InputErrorOf([&] { b1.AsUint8(); }).find("expected dtype |u1, got |b1"),
+  EXPECT_NE(MessageOf([&] { b1.AsUint8(); }).find("expected dtype |u1, got |b1"),
             std::string::npos);
 }
 
 TEST(policyValue, TypedAccessNamesWhatItGot) {
   const Value s = "hello";
   EXPECT_EQ(s.AsString(), "hello");
-  EXPECT_EQ(InputErrorOf([&] { s.AsMap(); }), "expected a map, got string \"hello\"");
+  EXPECT_EQ(MessageOf([&] { s.AsMap(); }), "expected a map, got string \"hello\"");
   EXPECT_EQ(Value(3).AsDouble(), 3.0);
   EXPECT_EQ(Value(int64_t{-4}).AsInt(), -4);
   EXPECT_EQ(Value(2.5f).kind(), Value::Kind::kFloat);
