@@ -20,7 +20,7 @@ packages=(
   googletest libgtest-dev libgmock-dev
   # python side (scripts and their tests run with /usr/bin/python3)
   python3 python3-numpy python3-msgpack python3-websockets python3-h5py python3-opencv
-  python3-pytest
+  python3-pytest python3-torch
 )
 
 missing=()

@@ -71,7 +71,7 @@ Observation SmallObservation() {
           {"prompt", "pick up the bowl"}};
 }
 
-TEST(policyUrl, ParsesHostPortAndPath) {
+TEST(PolicyUrl, ParsesHostPortAndPath) {
   WebsocketUrl u = ParseWebsocketUrl("ws://127.0.0.1:8000");
   EXPECT_EQ(u.host, "127.0.0.1");
   EXPECT_EQ(u.port, "8000");
@@ -90,7 +90,7 @@ TEST(policyUrl, ParsesHostPortAndPath) {
   EXPECT_TRUE(Contains(MessageOf<InputError>([] { ParseWebsocketUrl("ws://:80"); }), "no host"));
 }
 
-TEST(policyClient, ZeroServerSendsMetadataAndTheZeroAction) {
+TEST(PolicyClient, ZeroServerSendsMetadataAndTheZeroAction) {
   LocalPolicyServer server = Server({"--policy", "zero"});
   RemotePolicy policy(server.url(), Fast());
   EXPECT_EQ(policy.metadata().at("policy"), Value("zero"));
@@ -104,14 +104,14 @@ TEST(policyClient, ZeroServerSendsMetadataAndTheZeroAction) {
   EXPECT_GT(policy.client().last_timing().request_bytes, 0u);
 }
 
-TEST(policyClient, ChunkedRepliesParseToHRows) {
+TEST(PolicyClient, ChunkedRepliesParseToHRows) {
   LocalPolicyServer server = Server({"--policy", "zero", "--chunk", "5"});
   RemotePolicy policy(server.url(), Fast());
   EXPECT_EQ(policy.metadata().at("action_horizon"), Value(5));
   EXPECT_EQ(policy.Act(SmallObservation()).actions.size(), 5u);
 }
 
-TEST(policyClient, NoiseIsDeterministicPerSeedAndCarriesAFullObservation) {
+TEST(PolicyClient, NoiseIsDeterministicPerSeedAndCarriesAFullObservation) {
   LocalPolicyServer a = Server({"--policy", "noise", "--seed", "3", "--chunk", "4"});
   LocalPolicyServer b = Server({"--policy", "noise", "--seed", "3", "--chunk", "4"});
   RemotePolicy pa(a.url(), Fast());
@@ -129,7 +129,7 @@ TEST(policyClient, NoiseIsDeterministicPerSeedAndCarriesAFullObservation) {
   }
 }
 
-TEST(policyClient, TextErrorFrameBecomesAnErrorWithTheServersText) {
+TEST(PolicyClient, TextErrorFrameBecomesAnErrorWithTheServersText) {
   LocalPolicyServer server =
       Server({"--policy", "zero", "--fault", "text-error", "--fault-count", "1"});
   RemotePolicy policy(server.url(), Fast());
@@ -143,7 +143,7 @@ TEST(policyClient, TextErrorFrameBecomesAnErrorWithTheServersText) {
   EXPECT_TRUE(policy.client().connected());
 }
 
-TEST(policyClient, NanActionsAreReturnedAndValidateRefusesThem) {
+TEST(PolicyClient, NanActionsAreReturnedAndValidateRefusesThem) {
   LocalPolicyServer server = Server({"--policy", "zero", "--chunk", "2", "--fault", "nan"});
   RemotePolicy policy(server.url(), Fast());
   const ActionChunk chunk = policy.Act(SmallObservation());
@@ -152,7 +152,7 @@ TEST(policyClient, NanActionsAreReturnedAndValidateRefusesThem) {
             "policy reply: NaN in actions[0][0]");
 }
 
-TEST(policyClient, WrongShapeNamesTheShape) {
+TEST(PolicyClient, WrongShapeNamesTheShape) {
   LocalPolicyServer server = Server({"--policy", "zero", "--fault", "bad-shape"});
   RemotePolicy policy(server.url(), Fast());
   EXPECT_EQ(MessageOf<InputError>([&] { policy.Act(SmallObservation()); }),
@@ -160,7 +160,7 @@ TEST(policyClient, WrongShapeNamesTheShape) {
   EXPECT_TRUE(policy.client().connected()) << "a malformed reply leaves the connection usable";
 }
 
-TEST(policyClient, HangTimesOutWithinTheRequestTimeout) {
+TEST(PolicyClient, HangTimesOutWithinTheRequestTimeout) {
   LocalPolicyServer server = Server({"--policy", "zero", "--fault", "hang"});
   PolicyClient client(server.url(), Fast());
   const Clock::time_point t0 = Clock::now();
@@ -172,7 +172,7 @@ TEST(policyClient, HangTimesOutWithinTheRequestTimeout) {
   EXPECT_FALSE(client.connected());
 }
 
-TEST(policyClient, ALateReplyIsNeverTakenForTheNextOne) {
+TEST(PolicyClient, ALateReplyIsNeverTakenForTheNextOne) {
   // Request 0 is answered after 1.5 s, past the 0.5 s timeout; request 1 at once.
   LocalPolicyServer server = Server(
       {"--policy", "zero", "--fault", "delay", "--fault-delay", "1.5", "--fault-count", "1"});
@@ -182,7 +182,7 @@ TEST(policyClient, ALateReplyIsNeverTakenForTheNextOne) {
   EXPECT_EQ(reply.at("request_index"), Value(1));
 }
 
-TEST(policyClient, ServerClosingTheConnectionIsAClearError) {
+TEST(PolicyClient, ServerClosingTheConnectionIsAClearError) {
   LocalPolicyServer server = Server({"--policy", "zero", "--fault", "close", "--fault-after", "1"});
   RemotePolicy policy(server.url(), Fast());
   EXPECT_EQ(policy.Act(SmallObservation()).actions.size(), 1u);
@@ -191,7 +191,7 @@ TEST(policyClient, ServerClosingTheConnectionIsAClearError) {
                 ": connection closed: the server closed it (code 1000, \"injected fault: close\")");
 }
 
-TEST(policyClient, KilledServerIsAClearError) {
+TEST(PolicyClient, KilledServerIsAClearError) {
   LocalPolicyServer server = Server({"--policy", "zero"});
   PolicyClient client(server.url(), Fast());
   client.Infer(SmallObservation());
@@ -201,7 +201,7 @@ TEST(policyClient, KilledServerIsAClearError) {
   EXPECT_FALSE(client.connected());
 }
 
-TEST(policyClient, WaitsForAServerThatStartsLate) {
+TEST(PolicyClient, WaitsForAServerThatStartsLate) {
   const int port = FreePort();
   const std::string url = "ws://127.0.0.1:" + std::to_string(port);
   const Clock::time_point t0 = Clock::now();
@@ -214,7 +214,7 @@ TEST(policyClient, WaitsForAServerThatStartsLate) {
   EXPECT_EQ(client.Infer(SmallObservation()).count("actions"), 1u);
 }
 
-TEST(policyClient, NoServerErrorsAtTheConnectDeadline) {
+TEST(PolicyClient, NoServerErrorsAtTheConnectDeadline) {
   const std::string url = "ws://127.0.0.1:" + std::to_string(FreePort());
   ClientOptions options;
   options.connect_timeout_s = kConnectTimeoutS;
@@ -228,7 +228,7 @@ TEST(policyClient, NoServerErrorsAtTheConnectDeadline) {
   EXPECT_LT(waited, kConnectTimeoutS + kTimingSlackS);
 }
 
-TEST(policyClient, OversizeReplyIsRefused) {
+TEST(PolicyClient, OversizeReplyIsRefused) {
   LocalPolicyServer server = Server({"--policy", "zero", "--chunk", "50"});
   ClientOptions options = Fast();
   options.max_message_bytes = 1000;  // the metadata fits, 50 x 7 float32 do not
@@ -237,7 +237,7 @@ TEST(policyClient, OversizeReplyIsRefused) {
             "policy server at " + server.url() + ": a message exceeds the maximum of 1000 bytes");
 }
 
-TEST(policyClient, InvalidObservationIsRefusedBeforeSending) {
+TEST(PolicyClient, InvalidObservationIsRefusedBeforeSending) {
   LocalPolicyServer server = Server({"--policy", "zero"});
   PolicyClient client(server.url(), Fast());
   Observation obs = SmallObservation();
@@ -248,7 +248,7 @@ TEST(policyClient, InvalidObservationIsRefusedBeforeSending) {
   EXPECT_EQ(client.Infer(SmallObservation()).at("request_index"), Value(0));
 }
 
-TEST(policyLocalServer, AScriptThatCannotStartIsReported) {
+TEST(PolicyLocalServer, AScriptThatCannotStartIsReported) {
   LocalServerOptions options;
   options.script = "/nonexistent/serve_policy.py";
   options.args = {"--policy", "zero"};
@@ -257,7 +257,7 @@ TEST(policyLocalServer, AScriptThatCannotStartIsReported) {
   EXPECT_TRUE(Contains(msg, "exited with status 2 before printing its address")) << msg;
 }
 
-TEST(policyBench, MeasuresAQuery) {
+TEST(PolicyBench, MeasuresAQuery) {
   PolicyBenchOptions options;
   options.warmup = 2;
   options.repeats = 5;

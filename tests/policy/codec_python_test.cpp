@@ -32,7 +32,7 @@ Map FullRequest() {
   return request;
 }
 
-class policyCodecPython : public ::testing::Test {
+class PolicyCodecPython : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() / ("axisbench_codec_" + std::to_string(getpid()));
@@ -54,7 +54,7 @@ class policyCodecPython : public ::testing::Test {
   fs::path dir_;
 };
 
-TEST_F(policyCodecPython, PythonDecodesOurBytesAndReencodesThemIdentically) {
+TEST_F(PolicyCodecPython, PythonDecodesOurBytesAndReencodesThemIdentically) {
   const Map request = FullRequest();
   const std::vector<uint8_t> bytes = Encode(request);
   ASSERT_EQ(RunHelper(bytes), 0) << "codec_helper.py failed (see its message above)";
@@ -63,7 +63,7 @@ TEST_F(policyCodecPython, PythonDecodesOurBytesAndReencodesThemIdentically) {
   EXPECT_EQ(Decode(echo), Value(request));
 }
 
-TEST_F(policyCodecPython, WeDecodePythonsArraysScalarsAndNesting) {
+TEST_F(PolicyCodecPython, WeDecodePythonsArraysScalarsAndNesting) {
   ASSERT_EQ(RunHelper(Encode(FullRequest())), 0);
   const Map made = Decode(ReadBytes(dir_ / "made.bin"), "python message").AsMap();
 
@@ -93,7 +93,7 @@ TEST_F(policyCodecPython, WeDecodePythonsArraysScalarsAndNesting) {
             Value(Map{{"list", Array{1, "two", 3.5, nullptr, true}}, {"bytes", Bytes{0, 255}}}));
 }
 
-TEST_F(policyCodecPython, BinKeyedArrayWithWrongSizeIsRefused) {
+TEST_F(PolicyCodecPython, BinKeyedArrayWithWrongSizeIsRefused) {
   ASSERT_EQ(RunHelper(Encode(FullRequest())), 0);
   try {
     Decode(ReadBytes(dir_ / "forged.bin"), "policy reply");

@@ -19,19 +19,19 @@ using axisbench::testing::MessageOf;
 using test::ArrayMessage;
 using test::MixedMessage;
 
-TEST(policyCodec, ArraysRoundTripExactly) {
+TEST(PolicyCodec, ArraysRoundTripExactly) {
   const Map m = ArrayMessage();
   const Value back = Decode(Encode(m));
   EXPECT_EQ(back, Value(m));
   EXPECT_EQ(back.AsMap().at("f4_3d").AsNdArray().shape, (std::vector<int64_t>{2, 3, 4}));
 }
 
-TEST(policyCodec, StringsScalarsAndNestedMapsRoundTrip) {
+TEST(PolicyCodec, StringsScalarsAndNestedMapsRoundTrip) {
   const Map m = MixedMessage();
   EXPECT_EQ(Decode(Encode(m)), Value(m));
 }
 
-TEST(policyCodec, NdArrayIsAMapWithBinKeysAsNumpyWrites) {
+TEST(PolicyCodec, NdArrayIsAMapWithBinKeysAsNumpyWrites) {
   const NdArray a = NdArray::FromFloat32({2}, std::vector<float>{1.0f, 2.0f});
   const std::vector<uint8_t> bytes = Encode(Value(a));
   // fixmap(4), then bin8 of length 11 "__ndarray__", true.
@@ -43,7 +43,7 @@ TEST(policyCodec, NdArrayIsAMapWithBinKeysAsNumpyWrites) {
   EXPECT_EQ(bytes[14], 0xc3);
 }
 
-TEST(policyCodec, AcceptsStrKeysAndNumpyScalars) {
+TEST(PolicyCodec, AcceptsStrKeysAndNumpyScalars) {
   // {"a": {"__ndarray__": true, "data": bin(2), "dtype": "|u1", "shape": [2]},
   //  "s": {b"__npgeneric__": true, b"data": 1.5, b"dtype": "<f8"}}
   const std::vector<uint8_t> bytes = {
@@ -63,7 +63,7 @@ std::vector<uint8_t> SmallArrayMessage() {
   return Encode(Map{{"observation/image", NdArray::FromFloat32({2, 3}, std::vector<float>(6))}});
 }
 
-TEST(policyCodec, RefusesTruncatedInput) {
+TEST(PolicyCodec, RefusesTruncatedInput) {
   std::vector<uint8_t> bytes = SmallArrayMessage();
   bytes.resize(bytes.size() - 5);
   EXPECT_EQ(MessageOf([&] { Decode(bytes, "policy reply"); }),
@@ -71,14 +71,14 @@ TEST(policyCodec, RefusesTruncatedInput) {
   EXPECT_EQ(MessageOf([&] { Decode({}, "policy reply"); }), "policy reply: empty message");
 }
 
-TEST(policyCodec, RefusesTrailingBytes) {
+TEST(PolicyCodec, RefusesTrailingBytes) {
   std::vector<uint8_t> bytes = SmallArrayMessage();
   bytes.push_back(0xc0);
   EXPECT_EQ(MessageOf([&] { Decode(bytes, "policy reply"); }),
             "policy reply: 1 trailing bytes after the message");
 }
 
-TEST(policyCodec, RefusesDataShapeMismatch) {
+TEST(PolicyCodec, RefusesDataShapeMismatch) {
   // 100 bytes of data under shape [2,3] of <f4.
   const NdArray bad{"<f4", {2, 3}, std::vector<uint8_t>(100)};
   // The same array forged as a plain map (str keys, which the decoder accepts too).
@@ -93,7 +93,7 @@ TEST(policyCodec, RefusesDataShapeMismatch) {
             "policy request: observation/state: data holds 100 bytes, shape [2,3] of <f4 needs 24");
 }
 
-TEST(policyCodec, RefusesUnknownDtype) {
+TEST(PolicyCodec, RefusesUnknownDtype) {
   const Value forged =
       Map{{"actions",
            Map{{"__ndarray__", true}, {"data", Bytes(16)}, {"dtype", "<c8"}, {"shape", Array{2}}}}};
@@ -102,7 +102,7 @@ TEST(policyCodec, RefusesUnknownDtype) {
       << msg;
 }
 
-TEST(policyCodec, RefusesMalformedNdArrays) {
+TEST(PolicyCodec, RefusesMalformedNdArrays) {
   const auto decode = [](Map array) {
     array["__ndarray__"] = true;
     return MessageOf([&] { Decode(Encode(Map{{"x", array}}), "m"); });
@@ -115,7 +115,7 @@ TEST(policyCodec, RefusesMalformedNdArrays) {
             "m: x: ndarray \"shape\" must hold non-negative integers, got integer at index 0");
 }
 
-TEST(policyCodec, RefusesOversizeMessages) {
+TEST(PolicyCodec, RefusesOversizeMessages) {
   const std::vector<uint8_t> bytes = SmallArrayMessage();
   DecodeLimits limits;
   limits.max_message_bytes = 10;
@@ -124,7 +124,7 @@ TEST(policyCodec, RefusesOversizeMessages) {
                 " bytes exceeds the maximum of 10 bytes");
 }
 
-TEST(policyCodec, RefusesForgedSizesDeepNestingAndOddKeys) {
+TEST(PolicyCodec, RefusesForgedSizesDeepNestingAndOddKeys) {
   // array32 header declaring 2^32-1 elements, followed by nothing.
   const std::vector<uint8_t> forged = {0xdd, 0xff, 0xff, 0xff, 0xff, 0x01};
   EXPECT_NE(MessageOf([&] { Decode(forged, "m"); }).find("m: malformed msgpack"),

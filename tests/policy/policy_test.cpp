@@ -14,7 +14,7 @@ namespace {
 
 using axisbench::testing::MessageOf;
 
-TEST(policyActions, SingleActionAndChunksParse) {
+TEST(PolicyActions, SingleActionAndChunksParse) {
   const std::vector<float> one = {0.1f, 0.2f, 0.3f, 0.0f, 0.0f, 0.5f, -1.0f};
   ActionChunk c = ParseActionChunk({{"actions", NdArray::FromFloat32({7}, one)}});
   ASSERT_EQ(c.actions.size(), 1u);
@@ -32,7 +32,7 @@ TEST(policyActions, SingleActionAndChunksParse) {
   EXPECT_EQ(c.extra.at("server_timing").AsMap().at("infer_ms").AsDouble(), 1.5);
 }
 
-TEST(policyActions, BadRepliesNameWhatIsWrong) {
+TEST(PolicyActions, BadRepliesNameWhatIsWrong) {
   EXPECT_EQ(MessageOf<InputError>([] {
               ParseActionChunk({{"foo", 1}});
             }),
@@ -55,7 +55,7 @@ TEST(policyActions, BadRepliesNameWhatIsWrong) {
             "policy reply: actions: expected dtype <f4 or <f8, got <i4");
 }
 
-TEST(policyActions, NonFiniteActionsAreReturnedThenRefusedByValidate) {
+TEST(PolicyActions, NonFiniteActionsAreReturnedThenRefusedByValidate) {
   std::vector<double> v(2 * 7, 0.0);
   v[9] = std::numeric_limits<double>::quiet_NaN();
   const ActionChunk c = ParseActionChunk({{"actions", NdArray::FromFloat64({2, 7}, v)}});

@@ -14,7 +14,7 @@ namespace {
 
 using axisbench::testing::MessageOf;
 
-TEST(policyValue, BuildersHoldRowMajorData) {
+TEST(PolicyValue, BuildersHoldRowMajorData) {
   const std::vector<float> f = {1.5f, -2.0f, 3.25f, 0.0f, 1e-3f, 7.0f};
   const NdArray a = NdArray::FromFloat32({2, 3}, f);
   EXPECT_EQ(a.dtype, "<f4");
@@ -31,7 +31,7 @@ TEST(policyValue, BuildersHoldRowMajorData) {
   EXPECT_EQ(img.AsUint8().size(), 60u);
 }
 
-TEST(policyValue, MatrixIsWrittenRowMajorWhateverEigensOrder) {
+TEST(PolicyValue, MatrixIsWrittenRowMajorWhateverEigensOrder) {
   Eigen::Matrix3d K;
   K << 100, 0, 64, 0, 110, 48, 0, 0, 1;
   const NdArray a = NdArray::FromMatrix(K, "<f8");
@@ -43,7 +43,7 @@ TEST(policyValue, MatrixIsWrittenRowMajorWhateverEigensOrder) {
   EXPECT_TRUE(axisbench::testing::EigenNear(NdArray::FromMatrix(K).AsMatrix(), K, 1e-5));
 }
 
-TEST(policyValue, ValidateNamesSizeShapeAndDtype) {
+TEST(PolicyValue, ValidateNamesSizeShapeAndDtype) {
   NdArray a{"<f4", {2, 3}, std::vector<uint8_t>(100)};
   EXPECT_EQ(MessageOf([&] { a.Validate("policy reply: observation/image"); }),
             "policy reply: observation/image: data holds 100 bytes, shape [2,3] of <f4 needs 24");
@@ -65,7 +65,7 @@ TEST(policyValue, ValidateNamesSizeShapeAndDtype) {
             std::string::npos);
 }
 
-TEST(policyValue, ConvertsEveryIntegerDtype) {
+TEST(PolicyValue, ConvertsEveryIntegerDtype) {
   const NdArray i4{"<i4", {2}, {0xff, 0xff, 0xff, 0xff, 5, 0, 0, 0}};
   EXPECT_EQ(i4.AsFloat64(), (std::vector<double>{-1.0, 5.0}));
   const NdArray b1{"|b1", {3}, {1, 0, 1}};
@@ -74,7 +74,7 @@ TEST(policyValue, ConvertsEveryIntegerDtype) {
             std::string::npos);
 }
 
-TEST(policyValue, TypedAccessNamesWhatItGot) {
+TEST(PolicyValue, TypedAccessNamesWhatItGot) {
   const Value s = "hello";
   EXPECT_EQ(s.AsString(), "hello");
   EXPECT_EQ(MessageOf([&] { s.AsMap(); }), "expected a map, got string \"hello\"");

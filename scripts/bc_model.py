@@ -1,0 +1,232 @@
+"""The behaviour-cloning policy that scripts/train_bc.py trains and `serve_policy.py --policy bc`
+serves: one module for the network, the input preprocessing and the checkpoint format, so that
+training and serving cannot drift apart.
+
+Inputs, per enabled view (front = HDF5 `obs/agentview_*` = `observation/image*`, wrist =
+`obs/eye_in_hand_*` = `observation/wrist_image*`): the RGB image, resized to image_size²
+(cv2.INTER_AREA), and with `cue` the view's AxisGuide cue image concatenated channel-wise
+(3 -> 6 channels; only the first convolution widens). Plus proprioception: TCP position (3),
+TCP orientation as the first two columns of its rotation matrix (6; the axis-angle itself
+jumps between +pi and -pi about the same axis, the matrix does not) and the finger positions
+(2). Output: a chunk of `chunk` 7-D actions, normalised by the training set's mean and std.
+
+Network, per view: four 3x3/5x5 convolutions (stride 2, 1, 2, 1) with GroupNorm and ReLU, then
+a spatial softmax (the expected image coordinates of each feature map: keypoints that locate
+things, as in Levine et al. 2016 and robomimic); the keypoints of all views and the state go
+through a two-layer MLP.
+
+Runs with Debian's /usr/bin/python3 (python3-torch, python3-opencv, numpy).
+"""
+
+import cv2
+import numpy as np
+import torch
+import torch.nn as nn
+import torch.nn.functional as F
+
+CHECKPOINT_FORMAT = "axisbench-bc-1"
+ACTION_DIM = 7
+STATE_DIM = 11  # position 3, rotation matrix columns 6, fingers 2
+
+# view name -> (HDF5 obs prefix, observation key of the RGB image)
+VIEWS = {
+    "front": ("agentview", "observation/image"),
+    "wrist": ("eye_in_hand", "observation/wrist_image"),
+}
+CUE_SUFFIX = "_axis_cue"
+STATE_KEY = "observation/state"
+
+DEFAULT_CONFIG = {
+    "views": ["front", "wrist"],
+    "cue": False,
+    "image_size": 96,
+    "chunk": 1,
+    "channels": [16, 32, 32, 32],  # the four convolutions of each view's encoder
+    "hidden": 256,
+}
+
+# Standard deviations below these are treated as these (constant dimensions, e.g. the rotation
+# components of every expert action, would otherwise divide by zero).
+ACTION_STD_FLOOR = 1e-3
+STATE_STD_FLOOR = 1e-2
+
+
+# ------------------------------------------------------------------------------------------
+# preprocessing (numpy, shared by training and serving)
+
+
+def resize_image(image: np.ndarray, size: int) -> np.ndarray:
+    """(H, W, 3) uint8 -> (size, size, 3) uint8 by area averaging."""
+    image = np.asarray(image, dtype=np.uint8)
+    if image.shape[0] == size and image.shape[1] == size:
+        return np.ascontiguousarray(image)
+    return cv2.resize(image, (size, size), interpolation=cv2.INTER_AREA)
+
+
+def axis_angle_to_matrix(aa: np.ndarray) -> np.ndarray:
+    """(..., 3) axis-angle (rad) -> (..., 3, 3) rotation matrices (Rodrigues)."""
+    aa = np.asarray(aa, dtype=np.float64)
+    theta = np.linalg.norm(aa, axis=-1, keepdims=True)
+    axis = np.where(theta > 1e-12, aa / np.maximum(theta, 1e-12), 0.0)
+    x, y, z = axis[..., 0], axis[..., 1], axis[..., 2]
+    zero = np.zeros_like(x)
+    k = np.stack([zero, -z, y, z, zero, -x, -y, x, zero], axis=-1).reshape(aa.shape[:-1] + (3, 3))
+    s = np.sin(theta)[..., None]
+    c = np.cos(theta)[..., None]
+    eye = np.broadcast_to(np.eye(3), k.shape)
+    return eye + s * k + (1.0 - c) * (k @ k)
+
+
+def state_features(ee_pos, ee_ori, fingers) -> np.ndarray:
+    """(N, 11) float32: position, rotation matrix columns x and y, finger positions."""
+    ee_pos = np.asarray(ee_pos, dtype=np.float64).reshape(-1, 3)
+    rot = axis_angle_to_matrix(np.asarray(ee_ori, dtype=np.float64).reshape(-1, 3))
+    cols = np.concatenate([rot[:, :, 0], rot[:, :, 1]], axis=1)
+    fingers = np.asarray(fingers, dtype=np.float64).reshape(-1, 2)
+    return np.concatenate([ee_pos, cols, fingers], axis=1).astype(np.float32)
+
+
+def view_channels(config) -> int:
+    return 6 if config["cue"] else 3
+
+
+def stack_view(rgb: np.ndarray, cue, config) -> np.ndarray:
+    """One view's network input, (size, size, 3 or 6) uint8, from full-size images."""
+    size = config["image_size"]
+    parts = [resize_image(rgb, size)]
+    if config["cue"]:
+        parts.append(resize_image(cue, size))
+    return np.concatenate(parts, axis=-1)
+
+
+def observation_inputs(obs: dict, config):
+    """A policy observation (serve_policy's decoded msgpack map) -> (views, state): views a list
+    of (1, size, size, C) uint8 arrays in config["views"] order, state (1, 11) float32."""
+    views = []
+    for view in config["views"]:
+        key = VIEWS[view][1]
+        if key not in obs:
+            raise KeyError(f"bc policy needs {key} (view '{view}')")
+        cue = None
+        if config["cue"]:
+            cue_key = key + CUE_SUFFIX
+            if cue_key not in obs:
+                raise KeyError(f"bc policy trained with --cue needs {cue_key}")
+            cue = obs[cue_key]
+        views.append(stack_view(obs[key], cue, config)[None])
+    if STATE_KEY not in obs:
+        raise KeyError(f"bc policy needs {STATE_KEY}")
+    state = np.asarray(obs[STATE_KEY], dtype=np.float64).reshape(-1)
+    if state.shape[0] < 8:
+        raise ValueError(f"{STATE_KEY} has {state.shape[0]} entries, expected 8")
+    return views, state_features(state[0:3], state[3:6], state[6:8])
+
+
+# ------------------------------------------------------------------------------------------
+# network
+
+
+class SpatialSoftmax(nn.Module):
+    """(N, C, H, W) -> (N, 2C): the softmax-weighted mean x and y in [-1, 1] of each map."""
+
+    def __init__(self, height: int, width: int):
+        super().__init__()
+        ys, xs = torch.meshgrid(torch.linspace(-1, 1, height), torch.linspace(-1, 1, width),
+                                indexing="ij")
+        self.register_buffer("pos", torch.stack([xs.reshape(-1), ys.reshape(-1)], dim=1))
+
+    def forward(self, x):
+        n, c, h, w = x.shape
+        attention = F.softmax(x.reshape(n, c, h * w), dim=-1)
+        return (attention @ self.pos).reshape(n, 2 * c)
+
+
+class ViewEncoder(nn.Module):
+    def __init__(self, in_channels: int, channels, image_size: int):
+        super().__init__()
+        c1, c2, c3, c4 = channels
+        layers = []
+        for cin, cout, k, s in ((in_channels, c1, 5, 2), (c1, c2, 3, 1), (c2, c3, 3, 2),
+                                (c3, c4, 3, 1)):
+            layers += [nn.Conv2d(cin, cout, k, stride=s, padding=k // 2),
+                       nn.GroupNorm(min(8, cout), cout), nn.ReLU(inplace=True)]
+        self.conv = nn.Sequential(*layers[:-2])  # the keypoint maps: no norm, no ReLU
+        side = (image_size + 1) // 2
+        side = (side + 1) // 2
+        self.keypoints = SpatialSoftmax(side, side)
+        self.out_dim = 2 * c4
+
+    def forward(self, x):
+        return self.keypoints(self.conv(x))
+
+
+class BCNet(nn.Module):
+    """views: list of (N, C, S, S) float tensors in [0, 1]; state: (N, 11) normalised."""
+
+    def __init__(self, config):
+        super().__init__()
+        self.config = dict(config)
+        self.encoders = nn.ModuleList(
+            ViewEncoder(view_channels(config), config["channels"], config["image_size"])
+            for _ in config["views"])
+        features = sum(e.out_dim for e in self.encoders) + STATE_DIM
+        hidden = config["hidden"]
+        self.head = nn.Sequential(
+            nn.Linear(features, hidden), nn.ReLU(inplace=True),
+            nn.Linear(hidden, hidden), nn.ReLU(inplace=True),
+            nn.Linear(hidden, config["chunk"] * ACTION_DIM))
+
+    def forward(self, views, state):
+        feats = [enc(v) for enc, v in zip(self.encoders, views)]
+        out = self.head(torch.cat(feats + [state], dim=1))
+        return out.reshape(-1, self.config["chunk"], ACTION_DIM)
+
+
+def images_to_tensor(batch: np.ndarray) -> torch.Tensor:
+    """(N, S, S, C) uint8 -> (N, C, S, S) float32 in [0, 1]."""
+    return torch.from_numpy(np.ascontiguousarray(batch)).permute(0, 3, 1, 2).float().div_(255.0)
+
+
+# ------------------------------------------------------------------------------------------
+# checkpoint
+
+
+def make_checkpoint(model: BCNet, stats: dict, extra: dict) -> dict:
+    return {"format": CHECKPOINT_FORMAT, "config": dict(model.config),
+            "state_dict": model.state_dict(),
+            "stats": {k: np.asarray(v, dtype=np.float32) for k, v in stats.items()}, **extra}
+
+
+@torch.no_grad()
+def predict(model: BCNet, stats: dict, views, state) -> np.ndarray:
+    """(N, chunk, 7) float32 actions in the harness's units from views (list of (N, S, S, C)
+    uint8) and state features (N, 11), un-normalised with `stats`. The model must be in eval
+    mode (the training script and Predictor both call this, so their outputs agree)."""
+    state = (np.asarray(state, dtype=np.float32) - stats["state_mean"]) / stats["state_std"]
+    out = model([images_to_tensor(v) for v in views], torch.from_numpy(state.astype(np.float32)))
+    actions = out.numpy() * stats["action_std"] + stats["action_mean"]
+    return actions.astype(np.float32)
+
+
+class Predictor:
+    """A checkpoint loaded for inference: predict(views, state) -> (chunk, 7) float32 actions
+    in the harness's units; infer(obs) does the same from a policy observation."""
+
+    def __init__(self, path):
+        ckpt = torch.load(str(path), map_location="cpu")
+        if ckpt.get("format") != CHECKPOINT_FORMAT:
+            raise ValueError(f"{path}: not an {CHECKPOINT_FORMAT} checkpoint "
+                             f"(format {ckpt.get('format')!r})")
+        self.checkpoint = ckpt
+        self.config = ckpt["config"]
+        self.stats = {k: np.asarray(v, dtype=np.float32) for k, v in ckpt["stats"].items()}
+        self.model = BCNet(self.config)
+        self.model.load_state_dict(ckpt["state_dict"])
+        self.model.eval()
+
+    def predict(self, views, state) -> np.ndarray:
+        return predict(self.model, self.stats, views, state)
+
+    def infer(self, obs: dict) -> np.ndarray:
+        views, state = observation_inputs(obs, self.config)
+        return self.predict(views, state)[0]
