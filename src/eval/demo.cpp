@@ -1,8 +1,5 @@
 #include "axisbench/eval/demo.hpp"
 
-#include <signal.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -10,12 +7,12 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <thread>
 
 #include "axisbench/core/error.hpp"
 #include "axisbench/core/resources.hpp"
 #include "axisbench/core/rng.hpp"
 #include "axisbench/eval/episode.hpp"
+#include "axisbench/eval/workers.hpp"
 #include "axisbench/io/demo_file.hpp"
 #include "axisbench/task/placement.hpp"
 #include "axisbench/task/success.hpp"
@@ -135,33 +132,8 @@ DemoSummary GenerateDemos(const DemoOptions& o) {
   const fs::path work = o.out.string() + ".work";
   fs::remove_all(work);
   fs::create_directories(work);
-  std::vector<pid_t> pids;
-  std::fflush(nullptr);
-  for (int k = 0; k < n; ++k) {
-    const pid_t pid = fork();
-    if (pid == 0) {
-      prctl(PR_SET_PDEATHSIG, SIGKILL);
-      int code = 0;
-      try {
-        RunDemoWorker(o, task, k, n, work / ("part" + std::to_string(k) + ".hdf5"),
-                      work / ("part" + std::to_string(k) + ".log"));
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "\ndemo worker %d: %s\n", k, e.what());
-        code = 1;
-      }
-      std::fflush(nullptr);
-      _exit(code);
-    }
-    if (pid < 0) throw Error("fork failed");
-    pids.push_back(pid);
-  }
-  const bool tty = isatty(2);
-  auto last_print = std::chrono::steady_clock::now() - std::chrono::hours(1);
+  ProgressLine line(o.progress);
   auto progress = [&](bool final) {
-    if (!o.progress) return;
-    const auto now_t = std::chrono::steady_clock::now();
-    if (!tty && !final && now_t - last_print < std::chrono::seconds(10)) return;
-    last_print = now_t;
     int done = 0, kept = 0;
     for (int k = 0; k < n; ++k) {
       for (const auto& l : ReadLog(work / ("part" + std::to_string(k) + ".log"))) {
@@ -169,27 +141,25 @@ DemoSummary GenerateDemos(const DemoOptions& o) {
         kept += l.kept;
       }
     }
-    const double min =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 60;
-    const double rate = min > 0 ? done / min : 0;
-    std::fprintf(stderr, "%sdemo: %d/%d done, %.1f episodes/min, ETA %.1f min, kept %d, failed %d%s",
-                 tty ? "\r" : "", done, o.episodes, rate,
-                 rate > 0 ? (o.episodes - done) / rate : 0.0, kept, done - kept,
-                 tty && !final ? "   " : "\n");
+    const double rate = line.minutes() > 0 ? done / line.minutes() : 0;
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "demo: %d/%d done, %.1f episodes/min, ETA %.1f min, kept %d, failed %d", done,
+                  o.episodes, rate, rate > 0 ? (o.episodes - done) / rate : 0.0, kept,
+                  done - kept);
+    line.Print(text, final);
   };
-  bool failed = false;
-  for (size_t k = 0; k < pids.size();) {
-    int status = 0;
-    const pid_t r = waitpid(pids[k], &status, WNOHANG);
-    if (r == 0) {
-      progress(false);
-      std::this_thread::sleep_for(std::chrono::milliseconds(200));
-      continue;
-    }
-    failed = failed || !WIFEXITED(status) || WEXITSTATUS(status) != 0;
-    ++k;
-  }
+  const std::vector<int> codes = RunWorkers(
+      n, "demo",
+      [&](int k) {
+        RunDemoWorker(o, task, k, n, work / ("part" + std::to_string(k) + ".hdf5"),
+                      work / ("part" + std::to_string(k) + ".log"));
+        return 0;
+      },
+      [&] { progress(false); });
   progress(true);
+  bool failed = false;
+  for (int c : codes) failed = failed || c != 0;
   if (failed) throw Error("demo: a worker failed (see above); nothing written to " + o.out.string());
 
   // Merge the parts in episode order.

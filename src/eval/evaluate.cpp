@@ -1,9 +1,6 @@
 #include "axisbench/eval/evaluate.hpp"
 
 #include <fcntl.h>
-#include <signal.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -12,11 +9,11 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
-#include <thread>
 
 #include "axisbench/core/error.hpp"
 #include "axisbench/eval/episode.hpp"
 #include "axisbench/eval/report.hpp"
+#include "axisbench/eval/workers.hpp"
 #include "axisbench/io/video.hpp"
 #include "axisbench/policy/client.hpp"
 #include "axisbench/policy/remote_policy.hpp"
@@ -27,12 +24,7 @@ namespace {
 
 namespace fs = std::filesystem;
 constexpr const char* kEpisodesFile = "episodes.jsonl";
-
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<size_t>(q * (v.size() - 1) + 0.5)];
-}
+constexpr int kWorkerStopped = 3;  // worker exit code: too many errors in a row
 
 core::Json EpisodeRecord(const SweepSpec& sweep, const EpisodeSpec& e, const EpisodeStats& s) {
   const auto& p = sweep.perturbations[e.perturbation];
@@ -54,8 +46,8 @@ core::Json EpisodeRecord(const SweepSpec& sweep, const EpisodeSpec& e, const Epi
           {"success_step", s.success_step},
           {"queries", s.queries},
           {"wall_s", s.wall_s},
-          {"latency_ms", {{"mean", mean}, {"p50", Percentile(s.latency_ms, 0.5)},
-                          {"p95", Percentile(s.latency_ms, 0.95)}}},
+          {"latency_ms", {{"mean", mean}, {"p50", Quantile(s.latency_ms, 0.5)},
+                          {"p95", Quantile(s.latency_ms, 0.95)}}},
           {"error", s.error.empty() ? core::Json(nullptr) : core::Json(s.error)}};
 }
 
@@ -210,85 +202,51 @@ EvalSummary RunEvaluation(const EvalOptions& o) {
                        {"workers", o.workers}};
   core::WriteJsonFile(o.out / "config.json", config);
 
-  const auto t0 = std::chrono::steady_clock::now();
   const fs::path episodes = o.out / kEpisodesFile;
   const int base = CountLines(episodes);
-  // A live line on a terminal; elsewhere (logs, CI) a line every 10 s.
-  const bool tty = isatty(2);
-  auto last_print = std::chrono::steady_clock::now() - std::chrono::hours(1);
-  auto progress = [&](bool final = false) {
-    if (!o.progress) return;
-    const auto now_t = std::chrono::steady_clock::now();
-    if (!tty && !final && now_t - last_print < std::chrono::seconds(10)) return;
-    last_print = now_t;
+  ProgressLine line(o.progress);
+  auto progress = [&](bool final) {
     const auto recs = ReadEpisodes(o.out);
     int ok = 0;
     for (const auto& r : recs) ok += r["success"].get<bool>();
     const int now = static_cast<int>(recs.size()) - base;
-    const double min = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 60;
-    const double rate = min > 0 ? now / min : 0;
+    const double rate = line.minutes() > 0 ? now / line.minutes() : 0;
     const int left = static_cast<int>(todo.size()) - now;
-    std::fprintf(stderr, "%seval: %d/%d done, success %d/%zu, %.1f episodes/min, ETA %.1f min%s",
-                 tty ? "\r" : "", summary.already_done + now, summary.total, ok, recs.size(), rate,
-                 rate > 0 ? left / rate : 0.0, tty && !final ? "   " : "\n");
+    char text[200];
+    std::snprintf(text, sizeof text, "eval: %d/%d done, success %d/%zu, %.1f episodes/min, ETA %.1f min",
+                  summary.already_done + now, summary.total, ok, recs.size(), rate,
+                  rate > 0 ? left / rate : 0.0);
+    line.Print(text, final);
   };
 
-  WorkerResult total;
-  // Workers are always child processes: each makes its own world, EGL context and connection,
-  // and the parent (which only reads files) never holds state a fork could break.
-  std::vector<pid_t> pids;
+  // Each worker process takes every n-th episode of the list.
   const int n = std::min<int>(o.workers, static_cast<int>(todo.size()));
-  {
-    for (int k = 0; k < n; ++k) {
-      std::vector<int> mine;
-      for (size_t i = k; i < todo.size(); i += n) mine.push_back(todo[i]);
-      std::fflush(nullptr);
-      const pid_t pid = fork();
-      if (pid == 0) {
-        // A worker dies with the parent: a killed harness leaves no orphan appending records.
-        prctl(PR_SET_PDEATHSIG, SIGKILL);
-        if (getppid() == 1) _exit(1);
-        int code = 0;
-        try {
-          const WorkerResult r = RunWorker(o, task, sweep, mine);
-          if (r.stopped) {
-            std::fprintf(stderr, "\neval worker %d: stopping: %s\n", k, r.reason.c_str());
-            code = 3;
-          }
-        } catch (const std::exception& e) {
-          std::fprintf(stderr, "\neval worker %d: %s\n", k, e.what());
-          code = 1;
-        }
-        std::fflush(nullptr);
-        _exit(code);
-      }
-      if (pid < 0) throw Error("fork failed");
-      pids.push_back(pid);
-    }
-    for (size_t k = 0; k < pids.size();) {
-      int status = 0;
-      const pid_t r = waitpid(pids[k], &status, WNOHANG);
-      if (r == 0) {
-        progress();
-        std::this_thread::sleep_for(std::chrono::milliseconds(200));
-        continue;
-      }
-      if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-        total.stopped = true;
-        total.reason = WIFEXITED(status) && WEXITSTATUS(status) == 3
-                           ? "a worker met too many errors in a row (see its message above)"
-                           : "a worker failed (see its message above)";
-      }
-      ++k;
-    }
-    for (const auto& rec : ReadEpisodes(o.out)) {
-      if (!done.count(rec["index"].get<int>())) {
-        ++total.ran;
-        total.errors += !rec["error"].is_null();
-      }
+  const std::vector<int> codes = RunWorkers(
+      n, "eval",
+      [&](int k) {
+        std::vector<int> mine;
+        for (size_t i = k; i < todo.size(); i += n) mine.push_back(todo[i]);
+        const WorkerResult r = RunWorker(o, task, sweep, mine);
+        if (!r.stopped) return 0;
+        std::fprintf(stderr, "\neval worker %d: stopping: %s\n", k, r.reason.c_str());
+        return kWorkerStopped;
+      },
+      [&] { progress(false); });
+  progress(true);
+  WorkerResult total;
+  for (int c : codes) {
+    if (c == 0) continue;
+    total.stopped = true;
+    total.reason = c == kWorkerStopped
+                       ? "a worker met too many errors in a row (see its message above)"
+                       : "a worker failed (see its message above)";
+  }
+  for (const auto& rec : ReadEpisodes(o.out)) {
+    if (!done.count(rec["index"].get<int>())) {
+      ++total.ran;
+      total.errors += !rec["error"].is_null();
     }
   }
-  progress(true);
   summary.ran = total.ran;
   summary.errors = total.errors;
   summary.stopped = total.stopped;

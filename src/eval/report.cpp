@@ -31,12 +31,6 @@ struct Tally {
   }
 };
 
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<size_t>(std::lround(q * (v.size() - 1)))];
-}
-
 std::string AzimuthName(double a) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%+.0f", a);
@@ -44,6 +38,12 @@ std::string AzimuthName(double a) {
 }
 
 }  // namespace
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(std::lround(q * (v.size() - 1)))];
+}
 
 std::pair<double, double> Wilson95(int k, int n) {
   if (n == 0) return {0.0, 1.0};
