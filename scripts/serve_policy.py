@@ -20,6 +20,7 @@ import asyncio
 import importlib
 import logging
 import math
+import pathlib
 import signal
 import sys
 import time
@@ -121,6 +122,9 @@ class BasePolicy:
     def reset(self) -> None:
         pass
 
+    def close(self) -> None:
+        """Called once when the server stops."""
+
 
 class ZeroPolicy(BasePolicy):
     """Always the zero action: no motion, gripper at 0."""
@@ -201,7 +205,48 @@ class OraclePolicy(BasePolicy):
         return {"actions": np.broadcast_to(action, shape).astype(np.float32)}
 
 
-POLICIES = {cls.name: cls for cls in (ZeroPolicy, NoisePolicy, OraclePolicy)}
+class BCPolicy(BasePolicy):
+    """The behaviour-cloning policy in --checkpoint (scripts/train_bc.py; the network and its
+    preprocessing are scripts/bc_model.py's, shared with training). Replies with its action
+    chunk: (7,) for a checkpoint trained with --chunk 1, else (H, 7). Stateless. torch is
+    imported here only, so the other policies run without it; --threads torch threads."""
+
+    name = "bc"
+
+    def __init__(self, args):
+        super().__init__(args)
+        if args.checkpoint is None:
+            raise SystemExit("serve_policy: --policy bc needs --checkpoint")
+        sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+        import torch
+        import bc_model
+        torch.set_num_threads(args.threads)
+        self.predictor = bc_model.Predictor(args.checkpoint)
+        self.chunk = self.predictor.config["chunk"]
+        self.action_dim = bc_model.ACTION_DIM
+        self.infer_ms = []
+
+    def metadata(self):
+        meta = super().metadata()
+        meta["checkpoint"] = str(self.predictor.checkpoint.get("train", {}).get("demos_file", ""))
+        meta["bc_config"] = self.predictor.config
+        return meta
+
+    def infer(self, obs):
+        start = time.monotonic()
+        actions = self.predictor.infer(obs)
+        self.infer_ms.append((time.monotonic() - start) * 1e3)
+        return {"actions": actions[0] if self.chunk == 1 else actions}
+
+    def close(self):
+        if self.infer_ms:
+            ms = np.asarray(self.infer_ms)
+            print(f"serve_policy: bc: {len(ms)} queries, inference (preprocessing + forward) "
+                  f"median {np.median(ms):.2f} ms, p90 {np.percentile(ms, 90):.2f} ms",
+                  file=sys.stderr, flush=True)
+
+
+POLICIES = {cls.name: cls for cls in (ZeroPolicy, NoisePolicy, OraclePolicy, BCPolicy)}
 
 # ------------------------------------------------------------------------------------------
 # faults (testing aids)
@@ -354,6 +399,7 @@ async def serve(args):
         host = f"[{args.host}]" if ":" in args.host else args.host
         print(f"serve_policy: listening on ws://{host}:{port}", flush=True)
         await stop
+    policy.close()
 
 
 def parse_args(argv=None):
@@ -378,6 +424,8 @@ Every reply carries "request_index", the request's number.""")
     p.add_argument("--grasp-dz", type=float, default=0.005,
                    help="oracle: grasp height above the object's centre, m")
     p.add_argument("--lift", type=float, default=0.15, help="oracle: lift after closing, m")
+    p.add_argument("--checkpoint", default=None, help="bc: checkpoint from train_bc.py")
+    p.add_argument("--threads", type=int, default=1, help="bc: torch threads")
     p.add_argument("--action-dim", type=int, default=7)
     p.add_argument("--chunk", type=int, default=None,
                    help="reply with H actions, shape (H, action_dim); default one, (action_dim,)")
