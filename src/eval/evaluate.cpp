@@ -205,16 +205,34 @@ EvalSummary RunEvaluation(const EvalOptions& o) {
   const fs::path episodes = o.out / kEpisodesFile;
   const int base = CountLines(episodes);
   ProgressLine line(o.progress);
+  // Reads only what the workers appended since the last call.
+  std::ifstream tail;
+  std::string pending;
+  int records = 0, ok = 0;
   auto progress = [&](bool final) {
-    const auto recs = ReadEpisodes(o.out);
-    int ok = 0;
-    for (const auto& r : recs) ok += r["success"].get<bool>();
-    const int now = static_cast<int>(recs.size()) - base;
+    if (!tail.is_open()) tail.open(episodes);  // the first worker creates the file
+    tail.clear();
+    for (std::string l; std::getline(tail, l);) {
+      if (tail.eof()) {  // no newline yet: the line is still being written
+        pending += l;
+        break;
+      }
+      const std::string line_text = pending + l;
+      pending.clear();
+      try {
+        const core::Json rec = core::Json::parse(line_text);
+        ++records;
+        ok += rec["success"].get<bool>();
+      } catch (const nlohmann::json::exception&) {
+        // A torn line left by a crash before this run: not an episode of this run.
+      }
+    }
+    const int now = records - base;
     const double rate = line.minutes() > 0 ? now / line.minutes() : 0;
     const int left = static_cast<int>(todo.size()) - now;
     char text[200];
-    std::snprintf(text, sizeof text, "eval: %d/%d done, success %d/%zu, %.1f episodes/min, ETA %.1f min",
-                  summary.already_done + now, summary.total, ok, recs.size(), rate,
+    std::snprintf(text, sizeof text, "eval: %d/%d done, success %d/%d, %.1f episodes/min, ETA %.1f min",
+                  summary.already_done + now, summary.total, ok, records, rate,
                   rate > 0 ? left / rate : 0.0);
     line.Print(text, final);
   };
