@@ -115,6 +115,14 @@ core::Pose BodyPoseOf(const btMultiBody* mb, int body) {
   return FromBt(X);
 }
 
+// The Bullet link moved by model joint `joint`; throws InputError if the joint is fixed.
+int BulletLinkOf(const RobotModel& m, const RobotLayout& lay, int joint) {
+  for (size_t b = 0; b < lay.movable_joints.size(); ++b) {
+    if (lay.movable_joints[b] == joint) return static_cast<int>(b);
+  }
+  throw InputError(m.source.string() + ": joint '" + m.joints[joint].name + "' is not movable");
+}
+
 RobotLayout BuildLayout(const RobotModel& model, int gripper_root_link) {
   RobotLayout layout;
   const int n = static_cast<int>(model.links.size());
@@ -289,14 +297,8 @@ struct World::Impl {
       throw InputError("control.home_q: expected " + std::to_string(arm.dof()) + " values");
     }
     layout = BuildLayout(model, model.joints[finger_joint].parent_link);
-    auto bullet_link_of_joint = [&](int joint) {
-      for (size_t b = 0; b < layout.movable_joints.size(); ++b) {
-        if (layout.movable_joints[b] == joint) return static_cast<int>(b);
-      }
-      throw InternalError("joint has no Bullet link");
-    };
-    for (int j : arm.joint_indices()) arm_bullet_links.push_back(bullet_link_of_joint(j));
-    for (int j : finger_joints) finger_bullet_links.push_back(bullet_link_of_joint(j));
+    for (int j : arm.joint_indices()) arm_bullet_links.push_back(BulletLinkOf(model, layout, j));
+    for (int j : finger_joints) finger_bullet_links.push_back(BulletLinkOf(model, layout, j));
     for (const auto& o : spec.objects) object_geometry.push_back(BuildObjectGeometry(o));
     for (const auto& as : spec.articulated) {
       Articulation a;
@@ -726,11 +728,7 @@ int World::ArticulatedIndex(const std::string& name) const {
 
 namespace {
 int BulletLinkOfJoint(const RobotModel& m, const RobotLayout& lay, const std::string& joint) {
-  const int j = m.JointIndex(joint);
-  for (size_t b = 0; b < lay.movable_joints.size(); ++b) {
-    if (lay.movable_joints[b] == j) return static_cast<int>(b);
-  }
-  throw InputError(m.source.string() + ": joint '" + joint + "' is not movable");
+  return BulletLinkOf(m, lay, m.JointIndex(joint));
 }
 }  // namespace
 

@@ -5,7 +5,6 @@
 // so an interrupted sweep loses nothing and every episode appears exactly once.
 
 #include <filesystem>
-#include <functional>
 #include <string>
 
 #include "axisbench/core/json.hpp"
