@@ -1,35 +1,42 @@
 #!/usr/bin/env bash
 # One shard of an axisbench sweep per Slurm array task. Submit with scripts/slurm/submit_eval.sh,
 # which also queues the merge. Settings come from the environment (sbatch --export):
-#   TASK, SWEEP    task and sweep files
+#   TASK, SWEEP    task and sweep files (absolute paths, readable on every node)
+#   OUT            run directory on a filesystem every node shares; shard i writes OUT/shard_i
 #   POLICY         ws://HOST:PORT of a policy server every node can reach; if empty, each task
 #                  starts scripts/serve_policy.py with SERVER_ARGS (e.g. "--policy zero")
-#   OUT            run directory; shard i writes OUT/shard_i
-#   AXISBENCH      the axisbench binary (default: build/src/app/axisbench of this checkout)
+#   AXISBENCH_ROOT this checkout (sbatch runs a copy of this script from slurmd's spool
+#                  directory, so the script cannot find the checkout from its own path)
+#   AXISBENCH      the axisbench binary (default: $AXISBENCH_ROOT/build/src/app/axisbench)
 #   WORKERS        worker processes per task (default 1)
+#   EVAL_ARGS      more `axisbench eval` options (e.g. "--privileged --video failures")
+# A rerun of a task resumes its shard: finished episodes are kept, the rest run.
 #SBATCH --job-name=axisbench-eval
 #SBATCH --cpus-per-task=2
-#SBATCH --output=axisbench-eval-%A_%a.log
 set -euo pipefail
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-[ -n "${SLURM_SUBMIT_DIR:-}" ] && [ -f "$SLURM_SUBMIT_DIR/scripts/slurm/eval_array.sbatch" ] && root="$SLURM_SUBMIT_DIR"
+root="${AXISBENCH_ROOT:?set AXISBENCH_ROOT to the axisbench checkout (submit_eval.sh does)}"
 ab="${AXISBENCH:-$root/build/src/app/axisbench}"
 index="${SLURM_ARRAY_TASK_ID:?run as a Slurm array job (or set SLURM_ARRAY_TASK_ID)}"
 count="${SLURM_ARRAY_TASK_COUNT:?run as a Slurm array job (or set SLURM_ARRAY_TASK_COUNT)}"
+: "${TASK:?set TASK}" "${SWEEP:?set SWEEP}" "${OUT:?set OUT}"
+echo "axisbench-eval: shard $index/$count on $(hostname) (job ${SLURM_JOB_ID:-?})"
 policy="${POLICY:-}"
 if [ -z "$policy" ]; then
   log="$(mktemp)"
   # shellcheck disable=SC2086
   /usr/bin/python3 "$root/scripts/serve_policy.py" --port 0 ${SERVER_ARGS:---policy zero} > "$log" 2>&1 &
   server=$!
-  trap 'kill $server 2>/dev/null || true; rm -f "$log"' EXIT
-  for _ in $(seq 1 100); do
+  trap 'kill $server 2>/dev/null || true; wait $server 2>/dev/null || true; rm -f "$log"' EXIT
+  # The server prints its URL once it listens; a loaded node may take a while to import numpy.
+  for _ in $(seq 1 600); do
     policy=$(grep -o 'ws://[0-9.:]*' "$log" | head -n 1 || true)
     [ -n "$policy" ] && break
+    kill -0 "$server" 2>/dev/null || break
     sleep 0.1
   done
-  [ -n "$policy" ] || { cat "$log"; exit 1; }
+  [ -n "$policy" ] || { echo "axisbench-eval: the policy server did not start:"; cat "$log"; exit 1; }
 fi
 export AXISBENCH_ROOT="$root"
+# shellcheck disable=SC2086
 "$ab" eval --task "$TASK" --sweep "$SWEEP" --policy "$policy" --out "$OUT/shard_$index" \
-  --shard "$index/$count" --workers "${WORKERS:-1}" --quiet
+  --shard "$index/$count" --workers "${WORKERS:-1}" --quiet ${EVAL_ARGS:-}
