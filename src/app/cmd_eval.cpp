@@ -67,7 +67,7 @@ void RegisterReport(CLI::App& app) {
                 all["errors"].get<int>(), (dest / "report.json").c_str());
     if (!compare->empty()) {
       eval::WriteComparison(paths.front(), *compare, dest);
-      std::printf("compare: %s\n", (dest / "compare.md").c_str());
+      std::printf("compare: %s, %s\n", (dest / "compare.md").c_str(), (dest / "compare.html").c_str());
     }
   });
 }

@@ -12,6 +12,7 @@ void RegisterGraspDemo(CLI::App& app);
 void RegisterRender(CLI::App& app);
 void RegisterEval(CLI::App& app);
 void RegisterReport(CLI::App& app);
+void RegisterPage(CLI::App& app);
 void RegisterDemo(CLI::App& app);
 void RegisterReplay(CLI::App& app);
 void RegisterBenchDemo(CLI::App& bench);

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   axisbench::app::RegisterRender(app);
   axisbench::app::RegisterEval(app);
   axisbench::app::RegisterReport(app);
+  axisbench::app::RegisterPage(app);
   axisbench::app::RegisterDemo(app);
   axisbench::app::RegisterReplay(app);
   CLI::App* bench = app.add_subcommand("bench", "measure one stage on this machine");

@@ -10,6 +10,7 @@
 #include "axisbench/core/error.hpp"
 #include "axisbench/eval/evaluate.hpp"
 #include "axisbench/eval/sweep.hpp"
+#include "axisbench/eval/report_page.hpp"
 #include "axisbench/io/heatmap.hpp"
 
 namespace axisbench::eval {
@@ -126,21 +127,43 @@ Json BuildReport(const std::vector<Json>& episodes, const Json& config) {
 
 namespace {
 
-// One record per episode index, an error-free one preferred.
-std::vector<Json> MergeEpisodes(const std::vector<fs::path>& dirs) {
-  std::map<int, Json> by_index;
+// One record per episode index, an error-free one preferred, in index order, with the
+// directory each came from.
+struct Merged {
+  std::vector<Json> episodes;
+  std::vector<fs::path> dirs;
+};
+
+Merged MergeEpisodes(const std::vector<fs::path>& dirs) {
+  std::map<int, std::pair<Json, fs::path>> by_index;
   for (const auto& d : dirs) {
     if (!fs::exists(d / "episodes.jsonl")) throw InputError(d.string() + ": no episodes.jsonl");
     for (auto& rec : ReadEpisodes(d)) {
       const int i = rec["index"].get<int>();
       auto it = by_index.find(i);
-      if (it == by_index.end() || (!it->second["error"].is_null() && rec["error"].is_null())) {
-        by_index[i] = std::move(rec);
+      if (it == by_index.end() || (!it->second.first["error"].is_null() && rec["error"].is_null())) {
+        by_index[i] = {std::move(rec), d};
       }
     }
   }
-  std::vector<Json> out;
-  for (auto& [i, rec] : by_index) out.push_back(std::move(rec));
+  Merged out;
+  for (auto& [i, rec] : by_index) {
+    out.episodes.push_back(std::move(rec.first));
+    out.dirs.push_back(std::move(rec.second));
+  }
+  return out;
+}
+
+// The recorded videos of failed episodes (errors included), as paths relative to `page_dir`.
+std::vector<PageVideo> FailureVideos(const Merged& m, const fs::path& page_dir) {
+  std::vector<PageVideo> out;
+  for (size_t i = 0; i < m.episodes.size(); ++i) {
+    const Json& e = m.episodes[i];
+    if (e["error"].is_null() && e["success"].get<bool>()) continue;
+    const fs::path file = m.dirs[i] / "videos" / ("episode_" + e["index"].dump() + ".mp4");
+    if (!fs::exists(file)) continue;
+    out.push_back({&e, fs::relative(file, page_dir).generic_string()});
+  }
   return out;
 }
 
@@ -194,7 +217,8 @@ Json WriteReport(const std::vector<fs::path>& dirs, const fs::path& out,
     loaded = task::LoadTask(config["task_file"].get<std::string>());
     task = &*loaded;
   }
-  const std::vector<Json> episodes = MergeEpisodes(dirs);
+  const Merged merged = MergeEpisodes(dirs);
+  const std::vector<Json>& episodes = merged.episodes;
   fs::create_directories(out);
   if (dirs.size() > 1 || dirs.front() != out) {
     std::ofstream f(out / "episodes.jsonl", std::ios::trunc);
@@ -204,6 +228,7 @@ Json WriteReport(const std::vector<fs::path>& dirs, const fs::path& out,
   report["expected_episodes"] = EpisodeCount(sweep);
   core::WriteJsonFile(out / "report.json", report);
   const std::string policy = config.value("policy", std::string("?"));
+  std::vector<PageImage> heatmaps;
   for (double a : sweep.azimuth_offsets_deg) {
     io::HeatmapSpec h;
     h.cells = Cells(sweep, episodes, a, nullptr);
@@ -215,8 +240,11 @@ Json WriteReport(const std::vector<fs::path>& dirs, const fs::path& out,
                   task->name.c_str(), policy.c_str(), AzimuthName(a).c_str(),
                   100 * t["success_rate"].get<double>());
     h.title = title;
-    io::WriteHeatmap(h, out / ("heatmap_" + AzimuthName(a) + ".png"));
+    heatmaps.push_back({"azimuth offset " + AzimuthName(a) + " deg",
+                        out / ("heatmap_" + AzimuthName(a) + ".png")});
+    io::WriteHeatmap(h, heatmaps.back().png);
   }
+  WriteReportPage(report, heatmaps, FailureVideos(merged, out), out / "report.html");
   return report;
 }
 
@@ -224,8 +252,9 @@ void WriteComparison(const fs::path& a, const fs::path& b, const fs::path& out) 
   const Json config = ReadConfig(a);
   const SweepSpec sweep = ParseSweep(config["sweep"], (a / "config.json").string());
   const task::TaskSpec task = task::LoadTask(config["task_file"].get<std::string>());
-  const auto ea = MergeEpisodes({a}), eb = MergeEpisodes({b});
+  const auto ea = MergeEpisodes({a}).episodes, eb = MergeEpisodes({b}).episodes;
   fs::create_directories(out);
+  std::vector<PageImage> heatmaps;
   std::ofstream md(out / "compare.md");
   md << "| azimuth (deg) | A success | B success | B - A |\n| --- | --- | --- | --- |\n";
   for (double az : sweep.azimuth_offsets_deg) {
@@ -248,13 +277,17 @@ void WriteComparison(const fs::path& a, const fs::path& b, const fs::path& out) 
     std::snprintf(title, sizeof title, "%s | B - A | azimuth %s deg | %.0f%% -> %.0f%%",
                   task.name.c_str(), AzimuthName(az).c_str(), 100 * ra, 100 * rb);
     h.title = title;
-    io::WriteHeatmap(h, out / ("compare_" + AzimuthName(az) + ".png"));
+    heatmaps.push_back({"B - A, azimuth offset " + AzimuthName(az) + " deg",
+                        out / ("compare_" + AzimuthName(az) + ".png")});
+    io::WriteHeatmap(h, heatmaps.back().png);
     char row[160];
     std::snprintf(row, sizeof row, "| %s | %d/%d (%.0f%%) | %d/%d (%.0f%%) | %+.0f pp |\n",
                   AzimuthName(az).c_str(), sa.k, sa.n, 100 * ra, sb.k, sb.n, 100 * rb,
                   100 * (rb - ra));
     md << row;
   }
+  const Json ra = BuildReport(ea, config), rb = BuildReport(eb, ReadConfig(b));
+  WriteComparisonPage({a.string(), &ra}, {b.string(), &rb}, heatmaps, out / "compare.html");
 }
 
 }  // namespace axisbench::eval

@@ -33,8 +33,11 @@ void VideoWriter::Add(const core::Image& frame) {
     if (frames_ > 0) throw InternalError("VideoWriter::Add after Close");
     impl_->width = frame.width;
     impl_->height = frame.height;
-    if (!impl_->writer.open(tmp_.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps_,
-                            cv::Size(frame.width, frame.height))) {
+    // H.264 first: browsers play it (report.html embeds the videos); MPEG-4 part 2 they do
+    // not, so it is only the fallback where FFmpeg has no H.264 encoder.
+    const cv::Size size(frame.width, frame.height);
+    if (!impl_->writer.open(tmp_.string(), cv::VideoWriter::fourcc('a', 'v', 'c', '1'), fps_, size) &&
+        !impl_->writer.open(tmp_.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps_, size)) {
       throw Error(path_.string() + ": cannot open an MP4 writer (OpenCV videoio with FFmpeg)");
     }
   }

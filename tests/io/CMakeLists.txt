@@ -1,3 +1,3 @@
 axisbench_test(io_test
-  SOURCES demo_file_test.cpp
+  SOURCES demo_file_test.cpp html_test.cpp
   LIBS axisbench_io)

@@ -1,6 +1,6 @@
 #pragma once
-// Aggregation of finished episodes into report.json and heatmaps, for one run, merged shards
-// or runs, and the comparison of two runs.
+// Aggregation of finished episodes into report.json, heatmaps and report.html, for one run,
+// merged shards or runs, and the comparison of two runs.
 
 #include <filesystem>
 #include <optional>
@@ -25,13 +25,14 @@ core::Json BuildReport(const std::vector<core::Json>& episodes, const core::Json
 
 // Merges the episodes of `dirs` (shards or runs of one sweep; one record per episode index,
 // an error-free record preferred), writes out/report.json, out/episodes.jsonl when merging
-// several dirs, and a heatmap_<azimuth>.png per azimuth offset. `task` (for the training
-// regions) is loaded from the config's task_file when null.
+// several dirs, a heatmap_<azimuth>.png per azimuth offset and out/report.html (the same as a
+// page, with the failure videos found in the dirs' videos/ linked relative to out). `task`
+// (for the training regions) is loaded from the config's task_file when null.
 core::Json WriteReport(const std::vector<std::filesystem::path>& dirs,
                        const std::filesystem::path& out, const task::TaskSpec* task = nullptr);
 
-// Writes compare_<azimuth>.png difference heatmaps (B - A) and compare.md, a per-azimuth
-// table of A vs B, into `out`.
+// Writes compare_<azimuth>.png difference heatmaps (B - A), compare.md, a per-azimuth table of
+// A vs B, and compare.html (side by side per split, the difference heatmaps) into `out`.
 void WriteComparison(const std::filesystem::path& a, const std::filesystem::path& b,
                      const std::filesystem::path& out);
 

@@ -1,6 +1,7 @@
 #pragma once
-// MP4 rollout videos (OpenCV's FFmpeg backend, MPEG-4 part 2), written to a temporary name
-// and moved into place only when closed, so a crash never leaves a truncated video.
+// MP4 rollout videos (OpenCV's FFmpeg backend: H.264, which browsers play, or MPEG-4 part 2
+// where FFmpeg lacks an H.264 encoder), written to a temporary name and moved into place only
+// when closed, so a crash never leaves a truncated video. H.264 needs even frame sizes.
 
 #include <filesystem>
 #include <memory>

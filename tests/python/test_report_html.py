@@ -1,0 +1,164 @@
+#!/usr/bin/python3
+"""report.html and compare.html in a real browser: two small runs against the reference server
+(the zero policy with failure videos, the oracle), their comparison, each page rendered by
+headless Chromium (Debian's chromium). The screenshot must not be blank, and the page's own
+script must report through the DOM (--dump-dom) that every image and video loaded, each at
+the size of its file. Skips without chromium, unless AXISBENCH_REQUIRE_SYSTEM_TESTS=1."""
+
+import contextlib
+import json
+import os
+import pathlib
+import re
+import select
+import shutil
+import subprocess
+import tempfile
+
+import cv2
+import numpy as np
+import pytest
+
+ROOT = pathlib.Path(os.environ.get("AXISBENCH_ROOT") or pathlib.Path(__file__).resolve().parents[2])
+BINARY = pathlib.Path(os.environ.get("AXISBENCH_BINARY", str(ROOT / "build/src/app/axisbench")))
+PY = "/usr/bin/python3"
+CHROMIUM = "/usr/bin/chromium"
+TASK = ROOT / "tasks/pick_up_bowl.json"
+SWEEP = {  # 2 x 2 cells, 2 azimuths, 2 calibration levels: 16 episodes
+    "name": "report_page_test",
+    "grid": {"object": "bowl", "center": [0.5, 0.0], "extent": [0.4, 0.56], "nx": 2, "ny": 2},
+    "azimuth_offsets_deg": [0, 30],
+    "perturbations": [{}, {"rotation_deg": 3}],
+    "repeats": 1, "seed": 0, "max_steps": 60, "replan_steps": 1}
+EPISODES = 16
+VIDEO_SIZE = "1024x256"   # front | wrist | front cue | wrist cue, 256 px each
+WINDOW = (1200, 1600)     # px: the screenshot
+MIN_INK_FRACTION = 0.05   # of the screenshot's pixels that are not the white page
+MIN_COLOURS = 64          # distinct colours in the screenshot (text only would give few)
+BUDGET_MS = 10000         # virtual time for the page to load its images and videos
+BROWSER_TIMEOUT_S = 180
+SERVER_START_S = 60.0
+
+
+def require(condition, reason):
+    if condition:
+        return
+    if os.environ.get("AXISBENCH_REQUIRE_SYSTEM_TESTS") == "1":
+        pytest.fail(f"{reason} (AXISBENCH_REQUIRE_SYSTEM_TESTS=1: this test must run)")
+    pytest.skip(reason)
+
+
+def chromium(*args):
+    """Runs headless Chromium with a fresh profile; returns stdout."""
+    with tempfile.TemporaryDirectory(prefix="axisbench-chromium-") as profile:
+        proc = subprocess.run(
+            [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+             "--no-first-run", "--disable-background-networking", "--disable-component-update",
+             "--disable-sync", "--hide-scrollbars", f"--user-data-dir={profile}",
+             f"--window-size={WINDOW[0]},{WINDOW[1]}", f"--virtual-time-budget={BUDGET_MS}",
+             *args], capture_output=True, text=True, timeout=BROWSER_TIMEOUT_S)
+    assert proc.returncode == 0, f"chromium failed ({proc.returncode}):\n{proc.stderr[-3000:]}"
+    return proc.stdout
+
+
+def check_page(page, tmp, expect_videos=0):
+    """Screenshot and DOM of `page`; returns the DOM's media sizes {src prefix: size}."""
+    shot = tmp / f"{page.parent.name}_{page.stem}.png"
+    chromium(f"--screenshot={shot}", page.as_uri())
+    img = cv2.imread(str(shot))
+    assert img is not None and img.shape[:2] == (WINDOW[1], WINDOW[0]), f"no screenshot of {page}"
+    ink = np.any(img < 245, axis=2).mean()
+    colours = len(np.unique(img.reshape(-1, 3), axis=0))
+    assert ink >= MIN_INK_FRACTION, f"{page.name}: screenshot blank ({ink:.3f} of pixels inked)"
+    assert colours >= MIN_COLOURS, f"{page.name}: only {colours} colours in the screenshot"
+
+    dom = chromium("--dump-dom", page.as_uri())
+    html = page.read_text()
+    n_img, n_video = html.count("<img "), html.count("<video ")
+    assert n_video == expect_videos
+    body = re.search(r"<body([^>]*)>", dom).group(1)
+    attrs = dict(re.findall(r'(data-media-\w+)="(\d+)"', body))
+    assert attrs == {"data-media-total": str(n_img + n_video),
+                     "data-media-loaded": str(n_img + n_video), "data-media-failed": "0"}, body
+    images = re.findall(r'<img [^>]*data-loaded="([^"]+)"', dom)
+    videos = re.findall(r'<video [^>]*data-loaded="([^"]+)"', dom)
+    assert len(images) == n_img and len(videos) == n_video
+    assert all(v == VIDEO_SIZE for v in videos), videos
+    return images
+
+
+@contextlib.contextmanager
+def policy_server(*args):
+    proc = subprocess.Popen([PY, str(ROOT / "scripts/serve_policy.py"), "--port", "0", *args],
+                            stdout=subprocess.PIPE, text=True)
+    try:
+        ready, _, _ = select.select([proc.stdout], [], [], SERVER_START_S)
+        assert ready, "serve_policy.py printed no address"
+        yield proc.stdout.readline().split()[-1]
+    finally:
+        proc.terminate()
+        proc.wait(timeout=20)
+
+
+def run(*cmd):
+    proc = subprocess.run([str(c) for c in cmd], capture_output=True, text=True, timeout=600,
+                          env={**os.environ, "AXISBENCH_ROOT": str(ROOT)})
+    assert proc.returncode == 0, f"{cmd} failed ({proc.returncode}):\n{proc.stdout}{proc.stderr}"
+    return proc
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    require(pathlib.Path(CHROMIUM).exists(), f"{CHROMIUM} not found: install chromium "
+            "(scripts/install_deps.sh)")
+    if not BINARY.exists():
+        pytest.fail(f"no axisbench binary at {BINARY}: build it (scripts/build.sh)")
+    tmp = tmp_path_factory.mktemp("report_html")
+    sweep = tmp / "sweep.json"
+    sweep.write_text(json.dumps(SWEEP))
+    for name, server, extra in (("zero", ["--policy", "zero"], ["--video", "failures"]),
+                                ("oracle", ["--policy", "oracle", "--target", "bowl"],
+                                 ["--privileged"])):
+        with policy_server(*server) as url:
+            run(BINARY, "eval", "--task", TASK, "--sweep", sweep, "--policy", url,
+                "--out", tmp / name, "--quiet", "--workers", 2, *extra)
+    run(BINARY, "report", tmp / "zero", "--compare", tmp / "oracle", "--out", tmp / "compare")
+    return tmp
+
+
+def png_size(path):
+    h, w = cv2.imread(str(path)).shape[:2]
+    return f"{w}x{h}"
+
+
+def test_report_page_shows_every_heatmap_and_failure_video(runs):
+    page = runs / "zero" / "report.html"
+    images = check_page(page, runs, expect_videos=EPISODES)  # the zero policy fails every one
+    # One image per azimuth: the heatmaps, each at the size of its PNG.
+    assert images == [png_size(runs / "zero" / f"heatmap_{a}.png") for a in ("+0", "+30")]
+    html = page.read_text()
+    report = json.loads((runs / "zero" / "report.json").read_text())
+    lo, hi = report["overall"]["wilson95"]
+    assert f"0/{EPISODES} episodes; 95% Wilson interval [{100 * lo:.1f}%, {100 * hi:.1f}%]" in html
+    for heading in ("In the training regions vs novel positions", "Per camera azimuth",
+                    "Per calibration perturbation level", "Heatmaps", "Failure videos",
+                    "Timings and policy latency"):
+        assert f"<h2>{heading}</h2>" in html
+    assert html.count("<svg ") == 3  # split, azimuth and perturbation bar charts
+    assert "policy latency p99 (ms" in html
+    assert "rotation 3 deg" in html
+
+
+def test_oracle_page_and_comparison_page_load_in_the_browser(runs):
+    images = check_page(runs / "oracle" / "report.html", runs)
+    assert len(images) == 2
+    page = runs / "compare" / "compare.html"
+    images = check_page(page, runs)
+    assert images == [png_size(runs / "compare" / f"compare_{a}.png") for a in ("+0", "+30")]
+    html = page.read_text()
+    oracle = json.loads((runs / "oracle" / "report.json").read_text())["overall"]
+    k, n = oracle["successes"], oracle["episodes"]
+    assert f"{k}/{n} = {100 * k / n:.1f}%" in html
+    assert f"{100 * k / n:+.1f} pp" in html  # B - A overall: the oracle minus zero successes
+    # The merged report of A beside it plays A's videos from A's directory.
+    assert 'src="../zero/videos/episode_0.mp4"' in (runs / "compare" / "report.html").read_text()
