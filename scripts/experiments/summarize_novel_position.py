@@ -10,7 +10,7 @@ pooled over seeds, with 95% Wilson intervals; heatmaps and difference heatmaps t
 Reads DIR/runs/<variant>-s<seed>/ (and runs/oracle/, the privileged reference), the training
 logs DIR/logs/train_*.log and the server logs DIR/logs/serve_*.log. Writes to --out (after
 removing the PNGs and summary files a previous run left there):
-  summary.md, summary.json
+  summary.md, summary.json, summary.html (the summary as one page, its figures embedded)
   heatmap_<variant>_s<seed>.png   success per grid cell of each run
   heatmap_<variant>_pooled.png    the seeds of a variant pooled
   heatmap_oracle.png              the privileged oracle
@@ -180,6 +180,19 @@ def cell(t):
     return f"{t['successes']}/{t['episodes']} = {pct(t['success_rate'])} [{pct(lo)}, {pct(hi)}]"
 
 
+def figure_caption(png):
+    """A caption for one of the PNGs this script writes."""
+    stem = png.removesuffix(".png")
+    if stem == "heatmap_oracle":
+        return "success per cell: the privileged oracle"
+    kind, rest = stem.split("_", 1)
+    if kind == "compare":
+        return "cue minus baseline, " + ("pooled over seeds" if rest == "pooled" else f"seed {rest[1:]}")
+    variant, which = rest.rsplit("_", 1)
+    return (f"success per cell: {LABELS[variant]}, "
+            + ("seeds pooled" if which == "pooled" else f"seed {which[1:]}"))
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--work", required=True, type=pathlib.Path)
@@ -195,7 +208,7 @@ def main(argv=None):
     runs, reports = args.work / "runs", args.work / "reports"
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
-    for old in list(out.glob("*.png")) + [out / "summary.md", out / "summary.json"]:
+    for old in list(out.glob("*.png")) + [out / f"summary.{e}" for e in ("md", "json", "html")]:
         old.unlink(missing_ok=True)
 
     global BOX
@@ -319,9 +332,14 @@ def main(argv=None):
     lines += ["", "## Files", "",
               "`heatmap_<variant>_s<seed>.png` per run, `heatmap_<variant>_pooled.png` per variant, "
               "`compare_pooled.png` and `compare_s<seed>.png` (cue minus baseline), "
-              "`heatmap_oracle.png`; numbers in `summary.json`."]
-    (out / "summary.md").write_text("\n".join(lines) + "\n")
-    print(f"summarize: {out / 'summary.md'}, {out / 'summary.json'}, {len(result['pngs'])} PNGs")
+              "`heatmap_oracle.png`; numbers in `summary.json`.", "", "## Figures", ""]
+    for png in result["pngs"]:
+        lines += [f"![{figure_caption(png)}]({png})", ""]
+    (out / "summary.md").write_text("\n".join(lines))
+    subprocess.run([args.binary, "page", str(out / "summary.md"), "--out", str(out / "summary.html")],
+                   check=True, stdout=subprocess.DEVNULL)
+    print(f"summarize: {out / 'summary.md'}, {out / 'summary.json'}, {out / 'summary.html'}, "
+          f"{len(result['pngs'])} PNGs")
 
 
 if __name__ == "__main__":

@@ -162,3 +162,15 @@ def test_oracle_page_and_comparison_page_load_in_the_browser(runs):
     assert f"{100 * k / n:+.1f} pp" in html  # B - A overall: the oracle minus zero successes
     # The merged report of A beside it plays A's videos from A's directory.
     assert 'src="../zero/videos/episode_0.mp4"' in (runs / "compare" / "report.html").read_text()
+
+
+def test_study_summary_page_shows_every_figure(tmp_path):
+    require(pathlib.Path(CHROMIUM).exists(), f"{CHROMIUM} not found")
+    summary = ROOT / "results/novel_position/summary.md"
+    page = tmp_path / "summary.html"
+    run(BINARY, "page", summary, "--out", page)
+    figures = re.findall(r"^!\[[^\]]*\]\(([^)]+)\)$", summary.read_text(), re.M)
+    assert len(figures) == 13  # per-seed, pooled and difference heatmaps and the oracle's
+    images = check_page(page, tmp_path)
+    assert images == [png_size(summary.parent / f) for f in figures]
+    assert "<h2>Pooled over seeds</h2>" in page.read_text()
