@@ -46,5 +46,5 @@ for policy in oracle zero; do
   kill "$server_pid"; wait "$server_pid" 2>/dev/null || true; server_pid=
 done
 "$ab" report "$out/zero" --compare "$out/oracle" --out "$out/compare"
-echo "== done: $out/oracle/report.json, $out/oracle/heatmap_*.png, $out/compare/compare.md"
+echo "== done: $out/oracle/report.html (report.json, heatmap_*.png), $out/compare/compare.html (compare.md)"
 cat "$out/compare/compare.md"
