@@ -84,6 +84,44 @@ std::set<int> PrepareResume(const fs::path& dir) {
   return done;
 }
 
+// A policy message value as JSON for the record: arrays of numbers and short byte strings in
+// full, large binary data described ("bytes (N)", "ndarray <f4 [2,3]").
+core::Json ValueToJson(const policy::Value& v) {
+  using K = policy::Value::Kind;
+  switch (v.kind()) {
+    case K::kNil: return nullptr;
+    case K::kBool: return v.AsBool();
+    case K::kInt: return v.AsInt();
+    case K::kFloat: return v.AsDouble();
+    case K::kString: return v.AsString();
+    case K::kArray: {
+      core::Json a = core::Json::array();
+      for (const auto& e : v.AsArray()) a.push_back(ValueToJson(e));
+      return a;
+    }
+    case K::kMap: {
+      core::Json m = core::Json::object();
+      for (const auto& [k, e] : v.AsMap()) m[k] = ValueToJson(e);
+      return m;
+    }
+    case K::kBytes:
+    case K::kNdArray: return v.Describe();
+  }
+  return v.Describe();
+}
+
+// DIR/policy_metadata.json: the metadata frame the server sent, written once per run (by the
+// first worker to get there) for the report.
+void RecordPolicyMetadata(const fs::path& dir, const policy::Map& metadata) {
+  const fs::path path = dir / "policy_metadata.json";
+  if (fs::exists(path)) return;
+  core::Json j = core::Json::object();
+  for (const auto& [k, v] : metadata) j[k] = ValueToJson(v);
+  const fs::path tmp = path.string() + "." + std::to_string(::getpid()) + ".tmp";
+  core::WriteJsonFile(tmp, j);
+  fs::rename(tmp, path);
+}
+
 struct WorkerResult {
   int ran = 0, errors = 0;
   bool stopped = false;
@@ -105,6 +143,7 @@ WorkerResult RunWorker(const EvalOptions& o, const task::TaskSpec& task, const S
   eo.max_steps = sweep.max_steps;
   eo.replan_steps = sweep.replan_steps;
   int consecutive_errors = 0;
+  bool metadata_recorded = false;
   for (int index : todo) {
     const EpisodeSpec e = EnumerateEpisode(task, sweep, index);
     // A fresh world per episode: its initial state depends on (sweep, index) only.
@@ -130,6 +169,10 @@ WorkerResult RunWorker(const EvalOptions& o, const task::TaskSpec& task, const S
     if (video && video->frames() > 0 &&
         (o.video == EvalOptions::Video::kAll || !s.success)) {
       video->Close();
+    }
+    if (s.error.empty() && !metadata_recorded) {
+      RecordPolicyMetadata(o.out, remote.metadata());
+      metadata_recorded = true;
     }
     AppendLine(o.out / kEpisodesFile, EpisodeRecord(sweep, e, s).dump());
     ++r.ran;

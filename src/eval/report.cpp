@@ -226,6 +226,9 @@ Json WriteReport(const std::vector<fs::path>& dirs, const fs::path& out,
   }
   Json report = BuildReport(episodes, config);
   report["expected_episodes"] = EpisodeCount(sweep);
+  if (fs::exists(dirs.front() / "policy_metadata.json")) {
+    report["policy_metadata"] = core::ReadJsonFile(dirs.front() / "policy_metadata.json");
+  }
   core::WriteJsonFile(out / "report.json", report);
   const std::string policy = config.value("policy", std::string("?"));
   std::vector<PageImage> heatmaps;

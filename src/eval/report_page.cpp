@@ -124,6 +124,12 @@ void WriteReportPage(const Json& report, const std::vector<PageImage>& heatmaps,
 
   page.Heading("Run");
   page.KeyValues(Metadata(report));
+  if (report.contains("policy_metadata") && !report["policy_metadata"].empty()) {
+    page.Heading("Policy server metadata", 3);
+    std::vector<std::pair<std::string, std::string>> kv;
+    for (const auto& [k, v] : report["policy_metadata"].items()) kv.emplace_back(k, Text(v));
+    page.KeyValues(kv);
+  }
 
   page.Heading("In the training regions vs novel positions");
   page.Table({{"positions", "success [95% Wilson, %]"},

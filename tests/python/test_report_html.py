@@ -147,6 +147,11 @@ def test_report_page_shows_every_heatmap_and_failure_video(runs):
     assert html.count("<svg ") == 3  # split, azimuth and perturbation bar charts
     assert "policy latency p99 (ms" in html
     assert "rotation 3 deg" in html
+    # The server's metadata frame, as the server sent it.
+    meta = json.loads((runs / "zero" / "policy_metadata.json").read_text())
+    assert meta["policy"] == "zero" and meta["action_dim"] == 7
+    assert "<h3>Policy server metadata</h3>" in html
+    assert "<dt>server</dt><dd>axisbench scripts/serve_policy.py</dd>" in html
 
 
 def test_oracle_page_and_comparison_page_load_in_the_browser(runs):

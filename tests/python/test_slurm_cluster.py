@@ -36,6 +36,7 @@ TOOLS = ("mungekey", "munged", "munge", "unmunge", "slurmctld", "slurmd", "sbatc
          "sacct", "scancel", "scontrol", "sinfo")
 MARKER = "AXISBENCH_SLURM_TEST_CLUSTER"  # in the environment of every daemon and job
 TIMING_KEYS = {"wall_s", "latency_ms"}  # the only fields of a record that may differ by run
+NCPUS = len(os.sched_getaffinity(0))  # the node's CPUs, as `nproc` counts them
 
 DAEMON_START_S = 60.0    # s: munged socket, slurmctld answering, the node idle
 SWEEP_DEADLINE_S = 600.0  # s: one submission, array and merge, from sbatch to the last job
@@ -170,7 +171,7 @@ MinJobAge=3600
 KillWait=5
 InactiveLimit=0
 SlurmdTimeout=300
-NodeName={self.host} NodeAddr=127.0.0.1 CPUs={os.cpu_count()} State=UNKNOWN
+NodeName={self.host} NodeAddr=127.0.0.1 CPUs={NCPUS} State=UNKNOWN
 PartitionName=test Nodes={self.host} Default=YES MaxTime=INFINITE State=UP
 """)
 
@@ -281,7 +282,8 @@ def submit(cluster, out, policy_url="", **env):
     proc = subprocess.run(["bash", str(ROOT / "scripts/slurm/submit_eval.sh"), str(SHARDS),
                            str(TASK), str(SWEEP), str(out), policy_url],
                           capture_output=True, text=True, timeout=120,
-                          env={**cluster.env, "AXISBENCH": str(BINARY), **env})
+                          env={**cluster.env, "AXISBENCH": str(BINARY),
+                               "CPUS_PER_TASK": str(min(2, NCPUS)), **env})
     assert proc.returncode == 0, f"submit_eval.sh failed:\n{proc.stdout}{proc.stderr}"
     m = re.search(r"submitted array (\d+) \((\d+) shards\), merge (\d+) -> ", proc.stdout)
     assert m and int(m.group(2)) == SHARDS, proc.stdout

@@ -2,7 +2,8 @@
 // `axisbench eval`: runs a sweep's episodes against a policy server, appending one JSON line
 // per finished episode to DIR/episodes.jsonl (flushed as it ends). A rerun with the same DIR
 // keeps the finished episodes, drops those that ended in an error and runs what is missing,
-// so an interrupted sweep loses nothing and every episode appears exactly once.
+// so an interrupted sweep loses nothing and every episode appears exactly once. The server's
+// metadata frame is kept in DIR/policy_metadata.json (binary values described, not copied).
 
 #include <filesystem>
 #include <string>
