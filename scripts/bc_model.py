@@ -4,8 +4,13 @@ training and serving cannot drift apart.
 
 Inputs, per enabled view (front = HDF5 `obs/agentview_*` = `observation/image*`, wrist =
 `obs/eye_in_hand_*` = `observation/wrist_image*`): the RGB image, resized to image_size²
-(cv2.INTER_AREA), and with `cue` the view's AxisGuide cue image concatenated channel-wise
-(3 -> 6 channels; only the first convolution widens). Plus proprioception: TCP position (3),
+(cv2.INTER_AREA), and each of the config's cues (HDF5 `obs/<view>_<name>`, observation
+`<image key>_<name>`) stacked channel-wise after it, by kind: an image cue adds its 3 uint8
+channels; an overlay cue (AxisGuide drawn onto the RGB) replaces the RGB instead of adding
+channels; a rays cue (plucker, float32 H×W×6: ray direction and moment in the base frame) adds
+6 float channels, resized the same way and not scaled. Only the first convolution widens.
+Checkpoints of the first format (`cue`: true) read as cues [axis_cue]. Plus proprioception:
+TCP position (3),
 TCP orientation as the first two columns of its rotation matrix (6; the axis-angle itself
 jumps between +pi and -pi about the same axis, the matrix does not) and the finger positions
 (2). Output: a chunk of `chunk` 7-D actions, normalised by the training set's mean and std.
@@ -24,7 +29,8 @@ import torch
 import torch.nn as nn
 import torch.nn.functional as F
 
-CHECKPOINT_FORMAT = "axisbench-bc-1"
+CHECKPOINT_FORMAT = "axisbench-bc-2"
+READABLE_FORMATS = ("axisbench-bc-1", CHECKPOINT_FORMAT)  # bc-1: `cue` flag, no rays
 ACTION_DIM = 7
 STATE_DIM = 11  # position 3, rotation matrix columns 6, fingers 2
 
@@ -33,12 +39,12 @@ VIEWS = {
     "front": ("agentview", "observation/image"),
     "wrist": ("eye_in_hand", "observation/wrist_image"),
 }
-CUE_SUFFIX = "_axis_cue"
 STATE_KEY = "observation/state"
+CUE_KINDS = ("image", "overlay", "rays")
 
 DEFAULT_CONFIG = {
     "views": ["front", "wrist"],
-    "cue": False,
+    "cues": [],  # [{"name": ..., "kind": image|overlay|rays}]
     "image_size": 96,
     "chunk": 1,
     "channels": [16, 32, 32, 32],  # the four convolutions of each view's encoder
@@ -86,40 +92,99 @@ def state_features(ee_pos, ee_ori, fingers) -> np.ndarray:
     return np.concatenate([ee_pos, cols, fingers], axis=1).astype(np.float32)
 
 
+def cue_kind(cue_config: dict) -> str:
+    """The input kind of a recorded cue's configuration (data's `cues` attribute entry)."""
+    if cue_config.get("type") == "plucker":
+        return "rays"
+    if cue_config.get("type") == "axis" and cue_config.get("inject") == "overlay":
+        return "overlay"
+    return "image"
+
+
+def config_cues(config) -> list:
+    """[{name, kind}] of a config, the first checkpoint format's `cue` flag included."""
+    if "cues" in config:
+        return list(config["cues"])
+    return [{"name": "axis_cue", "kind": "image"}] if config.get("cue") else []
+
+
+def check_cues(cues):
+    """Raises ValueError for an unknown kind, a repeated name or more than one overlay."""
+    names = [c["name"] for c in cues]
+    if len(set(names)) != len(names):
+        raise ValueError(f"cues named twice: {names}")
+    for c in cues:
+        if c["kind"] not in CUE_KINDS:
+            raise ValueError(f"cue {c['name']}: kind {c['kind']!r} is not one of {CUE_KINDS}")
+    if sum(c["kind"] == "overlay" for c in cues) > 1:
+        raise ValueError("at most one overlay cue: each replaces the RGB")
+
+
 def view_channels(config) -> int:
-    return 6 if config["cue"] else 3
+    cues = config_cues(config)
+    return 3 + sum(3 for c in cues if c["kind"] == "image") + \
+        sum(6 for c in cues if c["kind"] == "rays")
 
 
-def stack_view(rgb: np.ndarray, cue, config) -> np.ndarray:
-    """One view's network input, (size, size, 3 or 6) uint8, from full-size images."""
+def rays_channels(config) -> int:
+    return sum(6 for c in config_cues(config) if c["kind"] == "rays")
+
+
+def resize_rays(rays: np.ndarray, size: int) -> np.ndarray:
+    """(H, W, 6) float32 -> (size, size, 6) float32 by area averaging."""
+    rays = np.asarray(rays, dtype=np.float32)
+    if rays.ndim != 3 or rays.shape[2] != 6:
+        raise ValueError(f"a rays cue must be (H, W, 6) float32, got shape {rays.shape}")
+    if rays.shape[0] == size and rays.shape[1] == size:
+        return np.ascontiguousarray(rays)
+    halves = [cv2.resize(np.ascontiguousarray(rays[..., i:i + 3]), (size, size),
+                         interpolation=cv2.INTER_AREA) for i in (0, 3)]
+    return np.concatenate(halves, axis=-1)
+
+
+def stack_view(rgb: np.ndarray, cues: dict, config):
+    """One view's network input from full-size arrays: (images, rays): images (size, size, C)
+    uint8 (the RGB or the overlay cue, then each image cue), rays (size, size, 6k) float32 or
+    None. `cues` maps each of the config's cue names to its array."""
     size = config["image_size"]
-    parts = [resize_image(rgb, size)]
-    if config["cue"]:
-        parts.append(resize_image(cue, size))
-    return np.concatenate(parts, axis=-1)
+    specs = config_cues(config)
+    base = rgb
+    for c in specs:
+        if c["kind"] == "overlay":
+            base = cues[c["name"]]
+    parts = [resize_image(base, size)]
+    parts += [resize_image(cues[c["name"]], size) for c in specs if c["kind"] == "image"]
+    rays = [resize_rays(cues[c["name"]], size) for c in specs if c["kind"] == "rays"]
+    return np.concatenate(parts, axis=-1), (np.concatenate(rays, axis=-1) if rays else None)
 
 
 def observation_inputs(obs: dict, config):
-    """A policy observation (serve_policy's decoded msgpack map) -> (views, state): views a list
-    of (1, size, size, C) uint8 arrays in config["views"] order, state (1, 11) float32."""
-    views = []
+    """A policy observation (serve_policy's decoded msgpack map) -> (views, rays, state): views
+    a list of (1, size, size, C) uint8 arrays in config["views"] order, rays a list of
+    (1, size, size, 6k) float32 arrays (or None where the config has no rays cue), state (1, 11)
+    float32. A missing key raises KeyError naming it."""
+    views, rays = [], []
     for view in config["views"]:
         key = VIEWS[view][1]
         if key not in obs:
             raise KeyError(f"bc policy needs {key} (view '{view}')")
-        cue = None
-        if config["cue"]:
-            cue_key = key + CUE_SUFFIX
+        cues = {}
+        for c in config_cues(config):
+            cue_key = f"{key}_{c['name']}"
             if cue_key not in obs:
-                raise KeyError(f"bc policy trained with --cue needs {cue_key}")
-            cue = obs[cue_key]
-        views.append(stack_view(obs[key], cue, config)[None])
+                raise KeyError(f"bc policy trained with cue '{c['name']}' needs {cue_key}, which "
+                               f"the observation lacks (send it: axisbench eval --cues "
+                               f"{','.join(x['name'] for x in config_cues(config))})")
+            cues[c["name"]] = obs[cue_key]
+        images, r = stack_view(obs[key], cues, config)
+        views.append(images[None])
+        rays.append(None if r is None else r[None])
     if STATE_KEY not in obs:
         raise KeyError(f"bc policy needs {STATE_KEY}")
     state = np.asarray(obs[STATE_KEY], dtype=np.float64).reshape(-1)
     if state.shape[0] < 8:
         raise ValueError(f"{STATE_KEY} has {state.shape[0]} entries, expected 8")
-    return views, state_features(state[0:3], state[3:6], state[6:8])
+    return views, rays, state_features(state[0:3], state[3:6], state[6:8])
 
 
 # ------------------------------------------------------------------------------------------
@@ -182,9 +247,14 @@ class BCNet(nn.Module):
         return out.reshape(-1, self.config["chunk"], ACTION_DIM)
 
 
-def images_to_tensor(batch: np.ndarray) -> torch.Tensor:
-    """(N, S, S, C) uint8 -> (N, C, S, S) float32 in [0, 1]."""
-    return torch.from_numpy(np.ascontiguousarray(batch)).permute(0, 3, 1, 2).float().div_(255.0)
+def images_to_tensor(batch: np.ndarray, rays=None) -> torch.Tensor:
+    """(N, S, S, C) uint8 [+ (N, S, S, R) float32 rays] -> (N, C [+ R], S, S) float32: the
+    images in [0, 1], the rays as they are."""
+    x = torch.from_numpy(np.ascontiguousarray(batch)).permute(0, 3, 1, 2).float().div_(255.0)
+    if rays is None:
+        return x
+    r = torch.from_numpy(np.ascontiguousarray(rays, dtype=np.float32)).permute(0, 3, 1, 2)
+    return torch.cat([x, r], dim=1)
 
 
 # ------------------------------------------------------------------------------------------
@@ -198,12 +268,15 @@ def make_checkpoint(model: BCNet, stats: dict, extra: dict) -> dict:
 
 
 @torch.no_grad()
-def predict(model: BCNet, stats: dict, views, state) -> np.ndarray:
+def predict(model: BCNet, stats: dict, views, state, rays=None) -> np.ndarray:
     """(N, chunk, 7) float32 actions in the harness's units from views (list of (N, S, S, C)
-    uint8) and state features (N, 11), un-normalised with `stats`. The model must be in eval
-    mode (the training script and Predictor both call this, so their outputs agree)."""
+    uint8), their rays (list of (N, S, S, R) float32 or None; None: no rays) and state features
+    (N, 11), un-normalised with `stats`. The model must be in eval mode (the training script and
+    Predictor both call this, so their outputs agree)."""
     state = (np.asarray(state, dtype=np.float32) - stats["state_mean"]) / stats["state_std"]
-    out = model([images_to_tensor(v) for v in views], torch.from_numpy(state.astype(np.float32)))
+    rays = rays if rays is not None else [None] * len(views)
+    out = model([images_to_tensor(v, r) for v, r in zip(views, rays)],
+                torch.from_numpy(state.astype(np.float32)))
     actions = out.numpy() * stats["action_std"] + stats["action_mean"]
     return actions.astype(np.float32)
 
@@ -214,7 +287,7 @@ class Predictor:
 
     def __init__(self, path):
         ckpt = torch.load(str(path), map_location="cpu")
-        if ckpt.get("format") != CHECKPOINT_FORMAT:
+        if ckpt.get("format") not in READABLE_FORMATS:
             raise ValueError(f"{path}: not an {CHECKPOINT_FORMAT} checkpoint "
                              f"(format {ckpt.get('format')!r})")
         self.checkpoint = ckpt
@@ -224,9 +297,9 @@ class Predictor:
         self.model.load_state_dict(ckpt["state_dict"])
         self.model.eval()
 
-    def predict(self, views, state) -> np.ndarray:
-        return predict(self.model, self.stats, views, state)
+    def predict(self, views, state, rays=None) -> np.ndarray:
+        return predict(self.model, self.stats, views, state, rays)
 
     def infer(self, obs: dict) -> np.ndarray:
-        views, state = observation_inputs(obs, self.config)
-        return self.predict(views, state)[0]
+        views, rays, state = observation_inputs(obs, self.config)
+        return self.predict(views, state, rays)[0]

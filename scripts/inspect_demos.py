@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Check and summarise an axisbench demonstration file (HDF5, LIBERO/robomimic layout).
 
-    inspect_demos.py demos.hdf5 [--json] [--views agentview,eye_in_hand]
+    inspect_demos.py demos.hdf5 [--json] [--views agentview,eye_in_hand] [--cues NAME,...]
 
 Checks every key DESIGN.md documents ("Demonstrations") for presence, shape and dtype: data's
 env_args (a JSON string) and total, each demo_<k>'s num_samples / seed / success attributes,
@@ -11,6 +11,14 @@ float64 plus, for each view, <view>_rgb and <view>_axis_cue (T,H,W,3) uint8 RGB 
 frame per chunk with gzip, <view>_intrinsics (T,3,3) and <view>_extrinsics (T,4,4) float64
 (K's last row 0 0 1, T_cw's 0 0 0 1). num_samples must match every dataset's first dimension
 and data/total their sum. Other obs keys are listed, not errors.
+
+Cues: data's `cues` attribute (a JSON list of cue configurations, each with name and type) names
+the recorded cues; each must be present for every view as <view>_<name>: (T,H,W,3) uint8 for
+image cues, (T,H,W,6) float32 for type plucker (unit directions, moments orthogonal to them,
+checked on the first frame), both chunked one frame per chunk with gzip and of the view's RGB
+size. Without the attribute (files of older versions), <view>_axis_cue is required. --cues
+requires the named cues in addition. A demo's azimuth_offset_deg attribute, when present, must
+be one of env_args' azimuths_deg.
 
 Prints a summary (demos, successes, steps min/mean/max, keys), or with --json one JSON object.
 Exit status: 0 when the file passes, 1 when it has problems, 2 for bad usage or a file that
@@ -29,6 +37,7 @@ DEFAULT_VIEWS = ("agentview", "eye_in_hand")
 PROPRIO = {"ee_pos": (3,), "ee_ori": (3,), "gripper_states": (2,), "joint_states": (6,)}
 ACTION_SIZE = 7
 DEMO_NAME = re.compile(r"^demo_(\d+)$")
+PLUCKER_TOL = 1e-5  # |d| - 1 and d . m of float32 rays, unitless / metres
 
 
 def _dtype_name(dset):
@@ -73,6 +82,27 @@ def _check_image(problems, group, key, where, samples):
     return dset.shape[1:3]
 
 
+def _check_plucker(problems, group, key, where, samples):
+    dset = _check_dataset(problems, group, key, where, samples, None, "float32")
+    if dset is None:
+        return None
+    if dset.ndim != 4 or dset.shape[3] != 6:
+        problems.append(f"{where}/{key}: shape {dset.shape}, expected (T,H,W,6) float32")
+        return None
+    if dset.chunks is None or dset.chunks != (1,) + dset.shape[1:]:
+        problems.append(f"{where}/{key}: chunks {dset.chunks}, expected one frame per chunk")
+    if dset.compression != "gzip":
+        problems.append(f"{where}/{key}: compression {dset.compression}, expected gzip")
+    if dset.shape[0] > 0:
+        frame = np.asarray(dset[0], dtype=np.float64)
+        d, m = frame[..., :3], frame[..., 3:]
+        if not np.allclose(np.linalg.norm(d, axis=-1), 1.0, atol=PLUCKER_TOL):
+            problems.append(f"{where}/{key}: ray directions are not unit vectors")
+        if not np.allclose(np.sum(d * m, axis=-1), 0.0, atol=PLUCKER_TOL * 10):
+            problems.append(f"{where}/{key}: moments are not orthogonal to the directions")
+    return dset.shape[1:3]
+
+
 def _check_matrices(problems, group, key, where, samples, n, last_row):
     dset = _check_dataset(problems, group, key, where, samples, (n, n), "float64")
     if dset is None or dset.shape[1:] != (n, n) or dset.shape[0] == 0:
@@ -89,7 +119,7 @@ def _attr(group, name):
     return value
 
 
-def _check_demo(problems, demo, where, views, summary):
+def _check_demo(problems, demo, where, views, summary, cues, azimuths):
     """Checks one demo group; returns its num_samples or None."""
     samples = _attr(demo, "num_samples")
     if samples is None:
@@ -106,6 +136,15 @@ def _check_demo(problems, demo, where, views, summary):
     if success is not None and not isinstance(success, (bool, np.bool_, int, np.integer)):
         problems.append(f"{where}: success {success!r} is not a bool")
     summary["successes"] += bool(success)
+    azimuth = _attr(demo, "azimuth_offset_deg")
+    if azimuth is not None:
+        if not isinstance(azimuth, (float, np.floating)):
+            problems.append(f"{where}: azimuth_offset_deg {azimuth!r} is not a float")
+        elif azimuths is not None and not any(abs(azimuth - a) < 1e-9 for a in azimuths):
+            problems.append(f"{where}: azimuth_offset_deg {azimuth} is not one of env_args' "
+                            f"azimuths_deg {azimuths}")
+        else:
+            summary["azimuths"][float(azimuth)] = summary["azimuths"].get(float(azimuth), 0) + 1
 
     _check_dataset(problems, demo, "actions", where, samples, (ACTION_SIZE,), "float32")
     states = _check_dataset(problems, demo, "states", where, samples, None, "float64")
@@ -126,16 +165,24 @@ def _check_demo(problems, demo, where, views, summary):
     for key, shape in PROPRIO.items():
         _check_dataset(problems, obs, key, ow, samples, shape, "float64")
     for view in views:
-        sizes = []
-        for kind in ("rgb", "axis_cue"):
-            key = f"{view}_{kind}"
+        key = f"{view}_rgb"
+        expected.add(key)
+        rgb_size = _check_image(problems, obs, key, ow, samples)
+        if rgb_size is not None:
+            summary["image_sizes"].setdefault(key, set()).add(tuple(rgb_size))
+        for name, kind in cues:
+            key = f"{view}_{name}"
             expected.add(key)
-            size = _check_image(problems, obs, key, ow, samples)
-            if size is not None:
-                sizes.append(tuple(size))
-                summary["image_sizes"].setdefault(key, set()).add(tuple(size))
-        if len(sizes) == 2 and sizes[0] != sizes[1]:
-            problems.append(f"{ow}: {view}_rgb is {sizes[0]} but {view}_axis_cue is {sizes[1]}")
+            if kind == "plucker":
+                size = _check_plucker(problems, obs, key, ow, samples)
+            else:
+                size = _check_image(problems, obs, key, ow, samples)
+            if size is None:
+                continue
+            summary["image_sizes"].setdefault(key, set()).add(tuple(size))
+            if rgb_size is not None and tuple(size) != tuple(rgb_size):
+                problems.append(f"{ow}: {view}_rgb is {tuple(rgb_size)} but {key} is "
+                                f"{tuple(size)}")
         expected.update({f"{view}_intrinsics", f"{view}_extrinsics"})
         _check_matrices(problems, obs, f"{view}_intrinsics", ow, samples, 3, (0, 0, 1))
         _check_matrices(problems, obs, f"{view}_extrinsics", ow, samples, 4, (0, 0, 0, 1))
@@ -155,14 +202,39 @@ def _keys_of(demo):
     return dict(sorted(out.items()))
 
 
-def inspect(path, views=DEFAULT_VIEWS):
+def _cue_list(problems, data, required):
+    """(name, type) of the cues the file must hold: data's cues attribute (or the legacy
+    axis_cue) plus `required` names."""
+    text = _attr(data, "cues")
+    cues = []
+    if text is None:
+        cues.append(("axis_cue", "axis"))
+    else:
+        if isinstance(text, bytes):
+            text = text.decode("utf-8")
+        try:
+            listed = json.loads(text)
+            cues = [(str(c["name"]), str(c["type"])) for c in listed]
+        except (TypeError, ValueError, KeyError) as e:
+            problems.append(f"data: attribute cues is not a JSON list of {{name, type}} ({e})")
+    names = {n for n, _ in cues}
+    for name in required:
+        if name not in names:
+            if text is not None:
+                problems.append(f"data: cue '{name}' asked for but not in the cues attribute")
+            cues.append((name, "plucker" if name == "plucker" else "image"))
+    return cues
+
+
+def inspect(path, views=DEFAULT_VIEWS, required_cues=()):
     """Returns the report of one file as a dict (see main for the fields)."""
     problems = []
-    summary = {"successes": 0, "state_sizes": set(), "image_sizes": {}, "extra_obs": set()}
+    summary = {"successes": 0, "state_sizes": set(), "image_sizes": {}, "extra_obs": set(),
+               "azimuths": {}}
     report = {"file": str(path), "ok": False, "problems": problems, "num_demos": 0,
               "num_success": 0, "total": None, "samples": 0, "steps": None,
               "env_args": None, "state_size": None, "image_sizes": {}, "keys": {},
-              "extra_obs": []}
+              "extra_obs": [], "cues": [], "azimuths": {}}
     with h5py.File(path, "r") as f:
         if "data" not in f or not isinstance(f["data"], h5py.Group):
             problems.append("data: missing group")
@@ -178,6 +250,11 @@ def inspect(path, views=DEFAULT_VIEWS):
                 report["env_args"] = json.loads(env_args)
             except (TypeError, ValueError) as e:
                 problems.append(f"data: env_args is not a JSON string ({e})")
+        cues = _cue_list(problems, data, required_cues)
+        report["cues"] = [{"name": n, "type": t} for n, t in cues]
+        azimuths = None
+        if isinstance(report["env_args"], dict) and "azimuths_deg" in report["env_args"]:
+            azimuths = [float(a) for a in report["env_args"]["azimuths_deg"]]
         total = _attr(data, "total")
         if total is None:
             problems.append("data: attribute total missing")
@@ -196,7 +273,8 @@ def inspect(path, views=DEFAULT_VIEWS):
             problems.append(f"data: demos are not demo_0 .. demo_{len(indices) - 1}")
         steps = []
         for k in indices:
-            samples = _check_demo(problems, data[f"demo_{k}"], f"data/demo_{k}", views, summary)
+            samples = _check_demo(problems, data[f"demo_{k}"], f"data/demo_{k}", views, summary,
+                                  cues, azimuths)
             if samples is not None:
                 steps.append(samples)
         report["num_demos"] = len(indices)
@@ -215,6 +293,7 @@ def inspect(path, views=DEFAULT_VIEWS):
         report["image_sizes"] = {k: sorted(list(s) for s in v)
                                  for k, v in sorted(summary["image_sizes"].items())}
         report["extra_obs"] = sorted(summary["extra_obs"])
+        report["azimuths"] = {f"{a:g}": n for a, n in sorted(summary["azimuths"].items())}
         if indices:
             report["keys"] = _keys_of(data[f"demo_{indices[0]}"])
         if not indices:
@@ -235,6 +314,11 @@ def format_text(report):
     if report["keys"]:
         lines.append("keys (demo_0):")
         lines += [f"  {k:32s} {v['shape']:16s} {v['dtype']}" for k, v in report["keys"].items()]
+    if report["cues"]:
+        lines.append("cues: " + ", ".join(f"{c['name']} ({c['type']})" for c in report["cues"]))
+    if report["azimuths"]:
+        lines.append("demos per azimuth offset (deg): " +
+                     ", ".join(f"{a}: {n}" for a, n in report["azimuths"].items()))
     if report["extra_obs"]:
         lines.append("extra obs keys: " + ", ".join(report["extra_obs"]))
     if report["problems"]:
@@ -252,10 +336,14 @@ def main(argv=None):
     parser.add_argument("--views", default=",".join(DEFAULT_VIEWS),
                         help="camera views whose images and cameras must be present "
                              "(comma-separated; default %(default)s; empty for none)")
+    parser.add_argument("--cues", default="",
+                        help="cues that must be present besides those the file lists "
+                             "(comma-separated names)")
     args = parser.parse_args(argv)
     views = tuple(v for v in args.views.split(",") if v)
+    required = tuple(c for c in args.cues.split(",") if c)
     try:
-        report = inspect(args.file, views)
+        report = inspect(args.file, views, required)
     except OSError as e:
         print(f"inspect_demos.py: {args.file}: cannot open as HDF5: {e}", file=sys.stderr)
         return 2

@@ -221,6 +221,7 @@ class BCPolicy(BasePolicy):
         import torch
         import bc_model
         torch.set_num_threads(args.threads)
+        self.bc_model = bc_model
         self.predictor = bc_model.Predictor(args.checkpoint)
         self.chunk = self.predictor.config["chunk"]
         self.action_dim = bc_model.ACTION_DIM
@@ -230,6 +231,7 @@ class BCPolicy(BasePolicy):
         meta = super().metadata()
         meta["checkpoint"] = str(self.predictor.checkpoint.get("train", {}).get("demos_file", ""))
         meta["bc_config"] = self.predictor.config
+        meta["cues"] = [c["name"] for c in self.bc_model.config_cues(self.predictor.config)]
         return meta
 
     def infer(self, obs):

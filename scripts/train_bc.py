@@ -1,24 +1,27 @@
 #!/usr/bin/python3
 """Trains a small convolutional behaviour-cloning policy from an axisbench demonstration file.
 
-    train_bc.py demos.hdf5 --out policy.pt [--cue] [--views front,wrist] [--image-size 96]
-        [--chunk 1] [--epochs 10] [--batch-size 64] [--lr 1e-3] [--seed 0] [--shift 4]
-        [--cache DIR]
+    train_bc.py demos.hdf5 --out policy.pt [--cues NAME,...] [--cue] [--views front,wrist]
+        [--image-size 96] [--chunk 1] [--epochs 10] [--batch-size 64] [--lr 1e-3] [--seed 0]
+        [--shift 4] [--cache DIR]
 
 Reads every data/demo_k (scripts/inspect_demos.py documents the layout): the RGB of each view
-in --views (front = obs/agentview_rgb, wrist = obs/eye_in_hand_rgb), with --cue each view's
-AxisGuide cue (obs/<view>_axis_cue) concatenated channel-wise, and the proprioception
+in --views (front = obs/agentview_rgb, wrist = obs/eye_in_hand_rgb), with --cues each named
+cue of each view (obs/<view>_<name>) stacked channel-wise as bc_model.py describes (image cues
+add 3 channels, plucker rays 6, an overlay cue replaces the RGB; the kind comes from the file's
+`cues` attribute), --cue being --cues axis_cue; and the proprioception
 (obs/ee_pos, obs/ee_ori, obs/gripper_states); the target is the demonstrated 7-D action, or with
 --chunk H the next H actions (the last one repeated past the demonstration's end). The
 network, preprocessing and checkpoint format live in scripts/bc_model.py, which
 `serve_policy.py --policy bc` uses too.
 
 Training: MSE on normalised actions, AdamW with a cosine learning-rate decay, random image
-shifts of up to --shift pixels (the same shift for a view's RGB and its cue), data order and
+shifts of up to --shift pixels (the same shift for a view's RGB and its cues), data order and
 initialisation from --seed. Two torch threads (this is meant for a small CPU). Prints a progress
 line per epoch with the loss and, at the end, training samples per second.
 
-The checkpoint (torch.save of a dict) holds the config, the weights, the action and state
+The checkpoint (torch.save of a dict) holds the config (its `cues`: the names and kinds the
+server needs in the observation), the weights, the action and state
 normalisation statistics, training facts and a probe: two training inputs and the model's
 outputs on them, so that a reloaded checkpoint can be checked to reproduce them exactly.
 """
@@ -48,11 +51,34 @@ def demo_names(data):
     return sorted(names, key=lambda k: int(k[len(DEMO_PREFIX):]))
 
 
+def recorded_cues(path, names):
+    """[{name, kind}] of the named cues, their kinds from the file's `cues` attribute (files
+    without it hold axis_cue only). SystemExit naming a cue the file does not list."""
+    if not names:
+        return []
+    with h5py.File(path, "r") as f:
+        text = f["data"].attrs.get("cues") if "data" in f else None
+    if isinstance(text, bytes):
+        text = text.decode("utf-8")
+    listed = json.loads(text) if text is not None else [{"name": "axis_cue", "type": "axis"}]
+    by_name = {c["name"]: c for c in listed}
+    out = []
+    for name in names:
+        if name not in by_name:
+            raise SystemExit(f"train_bc: {path}: cue '{name}' is not recorded (the file has "
+                             f"{', '.join(by_name) or 'none'}; add it with axisbench cues)")
+        out.append({"name": name, "kind": bc_model.cue_kind(by_name[name])})
+    return out
+
+
 def load_demos(path, config):
-    """-> dict of arrays: views (list of (N, S, S, C) uint8), state (N, 11) float32, actions
-    (N, 7) float32, demo (N,) int (demo number), step (N,) int."""
+    """-> dict of arrays: views (list of (N, S, S, C) uint8), rays (list of (N, S, S, R) float32
+    or None per view), state (N, 11) float32, actions (N, 7) float32, demo (N,) int (demo
+    number), step (N,) int."""
     views = [[] for _ in config["views"]]
+    rays = [[] for _ in config["views"]]
     state, actions, demo, step = [], [], [], []
+    cues = bc_model.config_cues(config)
     with h5py.File(path, "r") as f:
         if "data" not in f:
             raise SystemExit(f"train_bc: {path}: no 'data' group")
@@ -65,17 +91,26 @@ def load_demos(path, config):
             for i, view in enumerate(config["views"]):
                 prefix = bc_model.VIEWS[view][0]
                 rgb = obs[f"{prefix}_rgb"][()]
-                cue = obs[f"{prefix}{bc_model.CUE_SUFFIX}"][()] if config["cue"] else None
-                views[i].append(np.stack([
-                    bc_model.stack_view(rgb[t], None if cue is None else cue[t], config)
-                    for t in range(rgb.shape[0])]))
+                arrays = {}
+                for c in cues:
+                    key = f"{prefix}_{c['name']}"
+                    if key not in obs:
+                        raise SystemExit(f"train_bc: {path}: data/{name}/obs/{key} missing")
+                    arrays[c["name"]] = obs[key][()]
+                stacked = [bc_model.stack_view(rgb[t], {k: a[t] for k, a in arrays.items()},
+                                               config) for t in range(rgb.shape[0])]
+                views[i].append(np.stack([im for im, _ in stacked]))
+                if stacked and stacked[0][1] is not None:
+                    rays[i].append(np.stack([r for _, r in stacked]))
             state.append(bc_model.state_features(obs["ee_pos"][()], obs["ee_ori"][()],
                                                  obs["gripper_states"][()]))
             a = np.asarray(g["actions"][()], dtype=np.float32)
             actions.append(a)
             demo.append(np.full(len(a), d))
             step.append(np.arange(len(a)))
-    return {"views": [np.concatenate(v) for v in views], "state": np.concatenate(state),
+    return {"views": [np.concatenate(v) for v in views],
+            "rays": [np.concatenate(r) if r else None for r in rays],
+            "state": np.concatenate(state),
             "actions": np.concatenate(actions), "demo": np.concatenate(demo),
             "step": np.concatenate(step), "demos": len(names)}
 
@@ -87,11 +122,13 @@ def load_demos_cached(path, config, cache_dir):
         return load_demos(path, config)
     st = os.stat(path)
     key = json.dumps([os.path.abspath(path), st.st_size, st.st_mtime_ns, config["views"],
-                      config["cue"], config["image_size"]])
+                      bc_model.config_cues(config), config["image_size"]])
     cache = pathlib.Path(cache_dir) / (hashlib.sha1(key.encode()).hexdigest()[:16] + ".npz")
     if cache.exists():
         z = np.load(cache)
-        return {"views": [z[f"view{i}"] for i in range(len(config["views"]))],
+        n_views = len(config["views"])
+        return {"views": [z[f"view{i}"] for i in range(n_views)],
+                "rays": [z[f"rays{i}"] if f"rays{i}" in z else None for i in range(n_views)],
                 "state": z["state"], "actions": z["actions"], "demo": z["demo"],
                 "step": z["step"], "demos": int(z["demos"])}
     data = load_demos(path, config)
@@ -99,7 +136,8 @@ def load_demos_cached(path, config, cache_dir):
     tmp = cache.with_suffix(".tmp.npz")
     np.savez(tmp, state=data["state"], actions=data["actions"], demo=data["demo"],
              step=data["step"], demos=data["demos"],
-             **{f"view{i}": v for i, v in enumerate(data["views"])})
+             **{f"view{i}": v for i, v in enumerate(data["views"])},
+             **{f"rays{i}": r for i, r in enumerate(data["rays"]) if r is not None})
     tmp.replace(cache)
     return data
 
@@ -141,7 +179,10 @@ def parse_args(argv=None):
     p.add_argument("--out", required=True, help="checkpoint to write (.pt)")
     p.add_argument("--views", default="front,wrist",
                    help="comma-separated views: front, wrist (default both)")
-    p.add_argument("--cue", action="store_true", help="add each view's AxisGuide cue (6 channels)")
+    p.add_argument("--cues", default="",
+                   help="recorded cues stacked with each view, NAME[,NAME...] (e.g. "
+                        "axis_cue,plucker; an overlay cue such as axis_overlay replaces the RGB)")
+    p.add_argument("--cue", action="store_true", help="the same as --cues axis_cue")
     p.add_argument("--image-size", type=int, default=96, help="images resized to this square")
     p.add_argument("--chunk", type=int, default=1, help="actions predicted per query (H)")
     p.add_argument("--channels", default="16,32,32,32", help="the four convolutions' widths")
@@ -166,7 +207,17 @@ def parse_args(argv=None):
     channels = [int(c) for c in args.channels.split(",")]
     if len(channels) != 4 or min(channels) < 1:
         p.error("--channels: four positive integers")
-    args.config = {"views": views, "cue": args.cue, "image_size": args.image_size,
+    names = [c for c in args.cues.split(",") if c]
+    if args.cue and "axis_cue" not in names:
+        names.insert(0, "axis_cue")
+    if len(set(names)) != len(names):
+        p.error(f"--cues: a name given twice in {args.cues}")
+    cues = recorded_cues(args.demos, names)
+    try:
+        bc_model.check_cues(cues)
+    except ValueError as e:
+        p.error(f"--cues: {e}")
+    args.config = {"views": views, "cues": cues, "image_size": args.image_size,
                    "chunk": args.chunk, "channels": channels, "hidden": args.hidden}
     return args
 
@@ -181,8 +232,9 @@ def main(argv=None):
     data = load_demos_cached(args.demos, config, args.cache)
     n = len(data["actions"])
     load_s = time.monotonic() - t0
+    cue_names = ",".join(c["name"] for c in config["cues"])
     print(f"train_bc: {data['demos']} demos, {n} samples, views {','.join(config['views'])}"
-          f"{' + cue' if config['cue'] else ''}, {config['image_size']}px, loaded in "
+          f"{' + cues ' + cue_names if cue_names else ''}, {config['image_size']}px, loaded in "
           f"{load_s:.1f} s", flush=True)
 
     stats = normalisation(data)
@@ -209,8 +261,9 @@ def main(argv=None):
         epoch_start = time.monotonic()
         for b in range(steps_per_epoch):
             idx = np.sort(order[b * args.batch_size:(b + 1) * args.batch_size])
-            views = [random_shift(bc_model.images_to_tensor(v[idx]), args.shift, aug)
-                     for v in data["views"]]
+            views = [random_shift(bc_model.images_to_tensor(v[idx], None if r is None else r[idx]),
+                                  args.shift, aug)
+                     for v, r in zip(data["views"], data["rays"])]
             pred = model(views, state_t[idx])
             loss = F.mse_loss(pred, targets_t[idx])
             opt.zero_grad(set_to_none=True)
@@ -229,9 +282,10 @@ def main(argv=None):
     model.eval()
     probe_idx = np.arange(min(PROBE_SAMPLES, n))
     probe_views = [v[probe_idx] for v in data["views"]]
+    probe_rays = [None if r is None else r[probe_idx] for r in data["rays"]]
     probe_state = data["state"][probe_idx]
-    probe = {"views": probe_views, "state": probe_state,
-             "actions": bc_model.predict(model, stats, probe_views, probe_state)}
+    probe = {"views": probe_views, "rays": probe_rays, "state": probe_state,
+             "actions": bc_model.predict(model, stats, probe_views, probe_state, probe_rays)}
     train_info = {"demos_file": os.path.abspath(args.demos), "demos": data["demos"],
                   "samples": n, "epochs": args.epochs, "batch_size": args.batch_size,
                   "lr": args.lr, "weight_decay": args.weight_decay, "shift": args.shift,

@@ -5,6 +5,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "axisbench/cue/cue_spec.hpp"
 #include "axisbench/eval/bench_render.hpp"
 #include "commands.hpp"
 
@@ -12,7 +13,7 @@ namespace axisbench::app {
 
 void RegisterBenchRender(CLI::App& bench) {
   auto* cmd = bench.add_subcommand(
-      "render", "observations per second: front + wrist RGB plus both AxisGuide cues");
+      "render", "observations per second: front + wrist RGB plus each view's cues");
   auto opts = std::make_shared<eval::ObservationBenchOptions>();
   auto json = std::make_shared<bool>(false);
   auto size = std::make_shared<int>(256);
@@ -23,8 +24,20 @@ void RegisterBenchRender(CLI::App& bench) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--repeats", opts->timing.repeats, "repeats (the median is reported)")
       ->check(CLI::PositiveNumber);
-  cmd->callback([opts, json, size] {
+  auto cues = std::make_shared<std::string>("axis_cue");
+  cmd->add_option("--cues", *cues,
+                  "cues computed per view, NAME[,NAME...] of the presets, or 'all' (every "
+                  "built-in: axis_cue and its ablations, reticle, trace, plucker)");
+  cmd->callback([opts, json, size, cues] {
     opts->width = opts->height = *size;
+    opts->cues = cue::SelectCues(
+        *cues == "all" ? cue::BuiltinCueNames() : cue::SplitCueNames(*cues, "--cues"), {});
+    std::string cue_names;
+    bool depth = false;
+    for (const auto& c : opts->cues) {
+      cue_names += (cue_names.empty() ? "" : ",") + c.name;
+      depth = depth || c.needs_depth();
+    }
     const eval::ObservationBenchResult r = eval::BenchObservations(*opts);
     const char* threads = std::getenv("LP_NUM_THREADS");
     if (*json) {
@@ -36,7 +49,8 @@ void RegisterBenchRender(CLI::App& bench) {
                            {{"width", opts->width},
                             {"height", opts->height},
                             {"views", r.render.views},
-                            {"cues", r.render.views},
+                            {"cues", cue_names},
+                            {"depth", depth},
                             {"shapes", r.shapes},
                             {"triangles", r.render.triangles},
                             {"observations", r.render.observations},
@@ -46,9 +60,10 @@ void RegisterBenchRender(CLI::App& bench) {
       std::cout << j.dump() << "\n";
       return;
     }
-    std::printf("render benchmark (%d views %dx%d RGB + cues, %d shapes / %zu triangles, %s, "
+    std::printf("render benchmark (%d views %dx%d RGB + cues %s, %d shapes / %zu triangles, %s, "
                 "LP_NUM_THREADS=%s, median of %d x %d)\n",
-                r.render.views, opts->width, opts->height, r.shapes, r.render.triangles,
+                r.render.views, opts->width, opts->height, cue_names.c_str(), r.shapes,
+                r.render.triangles,
                 r.device.c_str(), threads ? threads : "unset", opts->timing.repeats,
                 r.render.observations);
     std::printf("  observations/s   %10.1f\n  ms/observation   %10.2f\n",

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "axisbench/core/error.hpp"
+#include "axisbench/cue/cue_spec.hpp"
 #include "axisbench/eval/demo.hpp"
 #include "commands.hpp"
 
@@ -19,7 +20,15 @@ void RegisterDemo(CLI::App& app) {
   auto task = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   auto quiet = std::make_shared<bool>(false);
+  auto cues = std::make_shared<std::string>();
+  auto azimuths = std::make_shared<std::string>();
   cmd->add_option("--task", *task, "task file")->required();
+  cmd->add_option("--cues", *cues,
+                  "cues to record, NAME[,NAME...] (the task's cues and the presets; default: "
+                  "the task's list)");
+  cmd->add_option("--azimuths", *azimuths,
+                  "front-camera azimuth offsets A[,B...] in degrees; episode i uses the "
+                  "(i mod count)-th (default 0)");
   cmd->add_option("--episodes", o->episodes, "episodes to run")->check(CLI::PositiveNumber);
   cmd->add_option("--seed", o->seed, "seed of the run");
   cmd->add_option("--out", *out, "output HDF5 file")->required();
@@ -30,9 +39,31 @@ void RegisterDemo(CLI::App& app) {
     o->task = *task;
     o->out = *out;
     o->progress = !*quiet;
+    if (!cues->empty()) o->cues = cue::SplitCueNames(*cues, "--cues");
+    if (!azimuths->empty()) o->azimuths_deg = ParseNumberList(*azimuths, "--azimuths");
     const eval::DemoSummary s = eval::GenerateDemos(*o);
     std::printf("demo: %d episodes, %d kept, %d failed, %.1f demos/min -> %s\n", s.attempted,
                 s.kept, s.failed, s.demos_per_min(), out->c_str());
+  });
+}
+
+void RegisterCues(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "cues", "copy a demonstration file with cue arrays added, re-rendered from its states");
+  auto o = std::make_shared<eval::AddCuesOptions>();
+  auto demos = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  auto cues = std::make_shared<std::string>();
+  cmd->add_option("--demos", *demos, "input HDF5 file (only read)")->required();
+  cmd->add_option("--cues", *cues, "cues to add or replace, NAME[,NAME...]")->required();
+  cmd->add_option("--out", *out, "output HDF5 file (a new copy)")->required();
+  cmd->callback([=] {
+    o->demos = *demos;
+    o->out = *out;
+    o->cues = cue::SplitCueNames(*cues, "--cues");
+    const eval::AddCuesSummary s = eval::AddCuesToDemos(*o);
+    std::printf("cues: %d demos, %d frames, %s added -> %s\n", s.demos, s.frames, cues->c_str(),
+                out->c_str());
   });
 }
 

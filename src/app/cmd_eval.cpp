@@ -4,6 +4,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "axisbench/cue/cue_spec.hpp"
 #include "axisbench/eval/evaluate.hpp"
 #include "axisbench/eval/report.hpp"
 #include "commands.hpp"
@@ -32,7 +33,12 @@ void RegisterEval(CLI::App& app) {
   cmd->add_option("--video", *video, "MP4 rollouts: none | failures | all")
       ->check(CLI::IsMember({"none", "failures", "all"}));
   cmd->add_flag("--quiet", *quiet, "no progress line");
+  auto cues = std::make_shared<std::string>();
+  cmd->add_option("--cues", *cues,
+                  "cues sent, NAME[,NAME...] (the sweep's and task's cues and the presets), "
+                  "each as observation/<image key>_<name>");
   cmd->callback([=] {
+    if (!cues->empty()) o->cues = cue::SplitCueNames(*cues, "--cues");
     o->video = *video == "all"        ? eval::EvalOptions::Video::kAll
                : *video == "failures" ? eval::EvalOptions::Video::kFailures
                                       : eval::EvalOptions::Video::kNone;

@@ -3,13 +3,14 @@
 #include <cstdio>
 #include <memory>
 
+#include "axisbench/cue/cue_spec.hpp"
 #include "axisbench/eval/render_views.hpp"
 #include "commands.hpp"
 
 namespace axisbench::app {
 
 void RegisterRender(CLI::App& app) {
-  auto* cmd = app.add_subcommand("render", "write a task's views and AxisGuide cues as PNGs");
+  auto* cmd = app.add_subcommand("render", "write a task's views and cues as PNGs");
   auto task = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   auto opts = std::make_shared<eval::RenderViewsOptions>();
@@ -20,7 +21,12 @@ void RegisterRender(CLI::App& app) {
   cmd->add_option("--seed", opts->seed, "seed of the initial placement");
   cmd->add_flag("--depth", opts->depth, "also write depth images");
   cmd->add_flag("--segmentation", opts->segmentation, "also write segmentation images");
-  cmd->callback([task, out, opts] {
+  auto cues = std::make_shared<std::string>();
+  cmd->add_option("--cues", *cues,
+                  "cues to draw, NAME[,NAME...] (the task's cues and the presets): "
+                  "<view>_<name>.png each");
+  cmd->callback([task, out, opts, cues] {
+    if (!cues->empty()) opts->cues = cue::SplitCueNames(*cues, "--cues");
     for (const auto& p : eval::RenderTaskViews(*task, *out, *opts)) {
       std::printf("%s\n", p.c_str());
     }

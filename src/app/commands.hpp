@@ -1,6 +1,9 @@
 #pragma once
 // Each subcommand registers itself on the CLI11 app; the work is done by library functions.
 
+#include <string>
+#include <vector>
+
 namespace CLI {
 class App;
 }
@@ -14,10 +17,14 @@ void RegisterEval(CLI::App& app);
 void RegisterReport(CLI::App& app);
 void RegisterDemo(CLI::App& app);
 void RegisterReplay(CLI::App& app);
+void RegisterCues(CLI::App& app);
 void RegisterBenchDemo(CLI::App& bench);
 // `bench` is a group; each benchmark adds itself under it.
 void RegisterBenchPhysics(CLI::App& bench);
 void RegisterBenchRender(CLI::App& bench);
 void RegisterBenchPolicy(CLI::App& bench);
+
+// "a,b,c" as numbers; throws InputError naming `option` and the bad item.
+std::vector<double> ParseNumberList(const std::string& text, const std::string& option);
 
 }  // namespace axisbench::app

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   axisbench::app::RegisterReport(app);
   axisbench::app::RegisterDemo(app);
   axisbench::app::RegisterReplay(app);
+  axisbench::app::RegisterCues(app);
   CLI::App* bench = app.add_subcommand("bench", "measure one stage on this machine");
   bench->require_subcommand(1);
   axisbench::app::RegisterBenchPhysics(*bench);

@@ -7,20 +7,24 @@
 #include <sstream>
 
 #include "axisbench/core/error.hpp"
+#include "draw.hpp"
 
 namespace axisbench::cue {
 namespace {
 
 using Eigen::Vector2d;
 
-constexpr int kShift = 4;  // fractional bits of the end points handed to OpenCV
-constexpr double kFixedOne = 1 << kShift;
+using draw::ClipSegment;
+using draw::Fixed;
+using draw::kShift;
 constexpr int kLineType = cv::LINE_8;
 
-void Validate(const CueConfig& c) {
-  auto fail = [](const char* key, double value, const char* need) {
+}  // namespace
+
+void ValidateCueConfig(const CueConfig& c, const std::string& where) {
+  auto fail = [&](const char* key, double value, const char* need) {
     std::ostringstream s;
-    s << "cue config: " << key << " must be " << need << ", got " << value;
+    s << where << ": " << key << " must be " << need << ", got " << value;
     throw InputError(s.str());
   };
   if (!(c.length_px > 0.0 && std::isfinite(c.length_px))) fail("length_px", c.length_px, "> 0");
@@ -33,37 +37,7 @@ void Validate(const CueConfig& c) {
   if (!(c.min_projected_px >= 0.0)) fail("min_projected_px", c.min_projected_px, ">= 0");
 }
 
-cv::Point Fixed(const Vector2d& p) {
-  return {static_cast<int>(std::lround(p.x() * kFixedOne)),
-          static_cast<int>(std::lround(p.y() * kFixedOne))};
-}
-
-// Clips segment a-b to the rectangle [lo, hi] (Liang–Barsky). False if nothing is left.
-bool ClipSegment(Vector2d& a, Vector2d& b, const Vector2d& lo, const Vector2d& hi) {
-  double t0 = 0.0, t1 = 1.0;
-  const Vector2d d = b - a;
-  for (int axis = 0; axis < 2; ++axis) {
-    for (int side = 0; side < 2; ++side) {
-      const double p = side == 0 ? -d[axis] : d[axis];
-      const double q = side == 0 ? a[axis] - lo[axis] : hi[axis] - a[axis];
-      if (p == 0.0) {
-        if (q < 0.0) return false;
-        continue;
-      }
-      const double t = q / p;
-      if (p < 0.0) {
-        t0 = std::max(t0, t);
-      } else {
-        t1 = std::min(t1, t);
-      }
-      if (t0 > t1) return false;
-    }
-  }
-  const Vector2d a0 = a;
-  a = a0 + t0 * d;
-  b = a0 + t1 * d;
-  return true;
-}
+namespace {
 
 // Draws one arrow into a single-channel plane. The segment is first clipped to the image
 // grown by the tip and thickness (so OpenCV's fixed-point coordinates cannot overflow for a
@@ -90,7 +64,7 @@ void DrawArrow(cv::Mat& plane, const Vector2d& from, const Vector2d& to, const C
 
 CueGeometry ComputeCueGeometry(const core::Camera& camera, const Eigen::Vector3d& p_W_tcp,
                                const CueConfig& config) {
-  Validate(config);
+  ValidateCueConfig(config);
   CueGeometry g;
   g.width = camera.intrinsics.width;
   g.height = camera.intrinsics.height;

@@ -40,16 +40,38 @@ void AppendMatrix(io::ArraySequence& seq, const Eigen::MatrixXd& m) {
               static_cast<int>(r.size()));
 }
 
+void AppendFloat32(io::Float32Sequence& seq, std::vector<int> shape, const std::vector<float>& v) {
+  seq.frame_shape = std::move(shape);
+  seq.values.insert(seq.values.end(), v.begin(), v.end());
+}
+
+// Appends each cue of the frame's two views: obs/<view>_<name>.
+void RecordCues(io::DemoRecord& demo, const Frame& f, const std::vector<cue::CueSpec>& cues) {
+  for (const auto& [view, name] : {std::pair{&f.front, kFrontDatasetView},
+                                   std::pair{&f.wrist, kWristDatasetView}}) {
+    for (size_t i = 0; i < cues.size(); ++i) {
+      const std::string key = std::string(name) + "_" + cues[i].name;
+      if (cues[i].is_float()) {
+        AppendFloat32(demo.float32_arrays[key],
+                      {view->rgb.height, view->rgb.width, cues[i].channels()},
+                      view->cues.at(i).values);
+      } else {
+        AppendImage(demo.images[key], view->cues.at(i).image);
+      }
+    }
+  }
+}
+
 // Records one step into `demo` (DESIGN.md's obs keys).
-void Record(io::DemoRecord& demo, const sim::World& world, const Frame& f, const sim::Action& a) {
+void Record(io::DemoRecord& demo, const sim::World& world, const Frame& f, const sim::Action& a,
+            const std::vector<cue::CueSpec>& cues) {
   for (int k = 0; k < 7; ++k) demo.actions.push_back(static_cast<float>(a[k]));
   const std::vector<double> s = world.GetState();
   demo.state_size = static_cast<int>(s.size());
   demo.states.insert(demo.states.end(), s.begin(), s.end());
-  AppendImage(demo.images["agentview_rgb"], f.front.rgb);
-  AppendImage(demo.images["eye_in_hand_rgb"], f.wrist.rgb);
-  AppendImage(demo.images["agentview_axis_cue"], f.front.cue);
-  AppendImage(demo.images["eye_in_hand_axis_cue"], f.wrist.cue);
+  AppendImage(demo.images[std::string(kFrontDatasetView) + "_rgb"], f.front.rgb);
+  AppendImage(demo.images[std::string(kWristDatasetView) + "_rgb"], f.wrist.rgb);
+  RecordCues(demo, f, cues);
   AppendArray(demo.arrays["ee_pos"], {3}, f.ee_pos.data(), 3);
   AppendArray(demo.arrays["ee_ori"], {3}, f.ee_ori.data(), 3);
   AppendArray(demo.arrays["gripper_states"], {2}, f.fingers.data(), 2);
@@ -68,14 +90,27 @@ std::string EnvArgs(const task::TaskSpec& task, const DemoOptions& o) {
                     {"harness_version", core::Version()},
                     {"seed", o.seed},
                     {"episodes", o.episodes},
-                    {"keep_failed", o.keep_failed}}
+                    {"keep_failed", o.keep_failed},
+                    {"azimuths_deg", o.azimuths_deg}}
       .dump();
+}
+
+// The cues a demo command records.
+std::vector<cue::CueSpec> DemoCues(const task::TaskSpec& task, const DemoOptions& o) {
+  return o.cues ? cue::SelectCues(*o.cues, task.cues) : task.cues;
+}
+
+ObservationConfig CueObservation(std::vector<cue::CueSpec> cues) {
+  ObservationConfig c;
+  c.cue_list = std::move(cues);
+  return c;
 }
 
 // Runs episodes k, k + n, k + 2n, ... into `path`; appends "index kept" lines to `log`.
 void RunDemoWorker(const DemoOptions& o, const task::TaskSpec& task, int k, int n,
                    const fs::path& path, const fs::path& log) {
   io::DemoWriter writer(path, EnvArgs(task, o));
+  const std::vector<cue::CueSpec> cues = DemoCues(task, o);
   std::unique_ptr<Observer> observer;
   EpisodeOptions eo;
   eo.build_observation = false;  // the expert reads the world, not the observation
@@ -84,14 +119,19 @@ void RunDemoWorker(const DemoOptions& o, const task::TaskSpec& task, int k, int 
     const task::InitialPlacement placement = task::SampleInitialPlacement(task, rng);
     const uint64_t expert_seed = rng.NextU64();
     sim::World world(task::MakeWorldSpec(task, placement));
-    if (!observer) observer = std::make_unique<Observer>(task, world);
-    observer->SetEpisode(0.0, {}, expert_seed);
+    if (!observer) observer = std::make_unique<Observer>(task, world, CueObservation(cues));
+    const double azimuth = o.azimuths_deg[static_cast<size_t>(i) % o.azimuths_deg.size()];
+    observer->SetEpisode(azimuth, {}, expert_seed);
     ExpertPolicy expert(task, world, expert_seed);
     io::DemoRecord demo;
     demo.seed = expert_seed;
+    demo.attributes["azimuth_offset_deg"] = azimuth;
+    demo.attributes["azimuth_deg"] = task.cameras.front.azimuth_deg + azimuth;
     const EpisodeStats s = RunEpisode(
         world, *observer, expert, task, eo,
-        [&](const sim::World& w, const Frame& f, const sim::Action& a) { Record(demo, w, f, a); });
+        [&](const sim::World& w, const Frame& f, const sim::Action& a) {
+          Record(demo, w, f, a, cues);
+        });
     if (!s.error.empty()) throw Error("demo episode " + std::to_string(i) + ": " + s.error);
     demo.success = s.success;
     const int t = demo.num_samples();
@@ -126,7 +166,14 @@ std::vector<LogLine> ReadLog(const fs::path& log) {
 DemoSummary GenerateDemos(const DemoOptions& o) {
   if (o.episodes < 1) throw InputError("--episodes must be at least 1");
   if (o.workers < 1) throw InputError("--workers must be at least 1");
+  if (o.azimuths_deg.empty()) throw InputError("--azimuths needs at least one value");
+  for (double a : o.azimuths_deg) {
+    if (!(a >= -180.0 && a <= 180.0)) {
+      throw InputError("--azimuths: " + std::to_string(a) + " out of range [-180, 180] degrees");
+    }
+  }
   const task::TaskSpec task = task::LoadTask(o.task);
+  const std::vector<cue::CueSpec> cues = DemoCues(task, o);  // unknown names fail here
   const auto t0 = std::chrono::steady_clock::now();
   const int n = std::min(o.workers, o.episodes);
   const fs::path work = o.out.string() + ".work";
@@ -171,6 +218,7 @@ DemoSummary GenerateDemos(const DemoOptions& o) {
     logs.push_back(ReadLog(work / ("part" + std::to_string(k) + ".log")));
   }
   io::DemoWriter writer(o.out, EnvArgs(task, o));
+  writer.SetDataAttribute("cues", cue::CueListToJson(cues).dump());
   std::vector<int> next_line(n, 0), next_demo(n, 0);
   for (int i = 0; i < o.episodes; ++i) {
     const int k = i % n;
@@ -217,6 +265,80 @@ ReplayResult ReplayDemo(const fs::path& file, int k) {
     r.replayed_success = tracker.Update(world) || r.replayed_success;
   }
   return r;
+}
+
+
+AddCuesSummary AddCuesToDemos(const AddCuesOptions& o) {
+  if (o.cues.empty()) throw InputError("--cues: name at least one cue");
+  std::error_code ec;
+  if (o.out == o.demos || (fs::exists(o.out) && fs::equivalent(o.out, o.demos, ec))) {
+    throw InputError("--out " + o.out.string() + " names the input file; write a copy elsewhere");
+  }
+  const io::DemoReader reader(o.demos);
+  const core::Json env = core::Json::parse(reader.env_args());
+  const task::TaskSpec task =
+      task::ParseTask(env.at("task"), o.demos.string() + ": env_args.task");
+  // Cues already in the file (their recorded definitions), then the task's.
+  std::vector<cue::CueSpec> recorded;
+  if (const auto text = reader.DataAttribute("cues")) {
+    const core::Json j = core::Json::parse(*text);
+    recorded = cue::ParseCueList(core::JsonPath(j, o.demos.string() + ": data.cues"));
+  }
+  std::vector<cue::CueSpec> defined = recorded;
+  for (const auto& c : task.cues) {
+    bool have = false;
+    for (const auto& r : recorded) have = have || r.name == c.name;
+    if (!have) defined.push_back(c);
+  }
+  const std::vector<cue::CueSpec> cues = cue::SelectCues(o.cues, defined);
+  std::vector<cue::CueSpec> listed = recorded;  // the copy's cues attribute
+  for (const auto& c : cues) {
+    bool replaced = false;
+    for (auto& r : listed) {
+      if (r.name == c.name) {
+        r = c;
+        replaced = true;
+      }
+    }
+    if (!replaced) listed.push_back(c);
+  }
+
+  sim::World world(task::MakeWorldSpec(task, task::DefaultPlacement(task)));
+  Observer observer(task, world, CueObservation(cues));
+  io::DemoWriter writer(o.out, reader.env_args());
+  writer.SetDataAttribute("cues", cue::CueListToJson(listed).dump());
+  AddCuesSummary summary;
+  for (int k = 0; k < reader.num_demos(); ++k) {
+    io::DemoRecord d = reader.Read(k, true);
+    const int S = d.state_size;
+    if (S != world.state_size()) {
+      throw InputError(o.demos.string() + ": demo_" + std::to_string(k) + ": states have " +
+                       std::to_string(S) + " columns, this build's world has " +
+                       std::to_string(world.state_size()));
+    }
+    for (const char* view : {kFrontDatasetView, kWristDatasetView}) {
+      for (const auto& c : cues) {
+        const std::string key = std::string(view) + "_" + c.name;
+        d.images.erase(key);
+        d.arrays.erase(key);
+        d.float32_arrays.erase(key);
+      }
+    }
+    const auto az = d.attributes.find("azimuth_offset_deg");
+    observer.SetEpisode(az != d.attributes.end() ? az->second : 0.0, {}, d.seed);
+    io::DemoRecord added;
+    for (int t = 0; t < d.num_samples(); ++t) {
+      world.SetState(std::span(d.states).subspan(static_cast<size_t>(t) * S, S));
+      RecordCues(added, observer.Observe(world), cues);
+      ++summary.frames;
+    }
+    for (auto& [key, seq] : added.images) d.images[key] = std::move(seq);
+    for (auto& [key, seq] : added.float32_arrays) d.float32_arrays[key] = std::move(seq);
+    writer.AddDemo(d);
+    ++summary.demos;
+  }
+  writer.Close();
+  return summary;
 }
 
 }  // namespace axisbench::eval

@@ -114,14 +114,23 @@ WorkerResult RunWorker(const EvalOptions& o, const task::TaskSpec& task, const S
                          e.seed);
     std::unique_ptr<io::VideoWriter> video;
     StepCallback record;
-    core::Image tile;
+    core::Image tile, blank;
     const fs::path video_path =
         o.out / "videos" / ("episode_" + std::to_string(index) + ".mp4");
     if (o.video != EvalOptions::Video::kNone) {
       fs::create_directories(video_path.parent_path());
       video = std::make_unique<io::VideoWriter>(video_path, task.physics.control_hz);
       record = [&](const sim::World&, const Frame& f, const sim::Action&) {
-        const core::Image* views[] = {&f.front.rgb, &f.wrist.rgb, &f.front.cue, &f.wrist.cue};
+        // The first image cue of each view (black if there is none).
+        auto first_image_cue = [&](const View& v) -> const core::Image* {
+          for (size_t i = 0; i < observer->cues().size(); ++i) {
+            if (!observer->cues()[i].is_float()) return &v.cues[i].image;
+          }
+          blank.Resize(v.rgb.width, v.rgb.height);
+          return &blank;
+        };
+        const core::Image* views[] = {&f.front.rgb, &f.wrist.rgb, first_image_cue(f.front),
+                                      first_image_cue(f.wrist)};
         io::TileHorizontally(views, &tile);
         video->Add(tile);
       };
@@ -179,6 +188,16 @@ EvalSummary RunEvaluation(const EvalOptions& o) {
   const task::TaskSpec task = task::LoadTask(o.task);
   SweepSpec sweep = LoadSweep(o.sweep);
   sweep.observation.privileged = sweep.observation.privileged || o.privileged;
+  if (o.cues) {
+    std::vector<cue::CueSpec> defined = sweep.observation.cue_list.value_or(
+        std::vector<cue::CueSpec>{});
+    for (const auto& c : task.cues) {
+      bool have = false;
+      for (const auto& d : defined) have = have || d.name == c.name;
+      if (!have) defined.push_back(c);
+    }
+    sweep.observation.cue_list = cue::SelectCues(*o.cues, defined);
+  }
   fs::create_directories(o.out);
   const std::set<int> done = PrepareResume(o.out);
   EnumerateEpisode(task, sweep, 0);  // validates the grid object before any work

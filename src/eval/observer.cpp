@@ -1,5 +1,6 @@
 #include "axisbench/eval/observer.hpp"
 
+#include <algorithm>
 #include <array>
 
 #include "axisbench/core/se3.hpp"
@@ -22,7 +23,37 @@ core::Intrinsics IntrinsicsOf(const task::CameraIntrinsicsSpec& spec) {
 Observer::Observer(const task::TaskSpec& task, const sim::World& world, ObservationConfig config)
     : task_(&task),
       config_(std::move(config)),
-      renderer_(std::make_unique<render::Renderer>(world.VisualModel())) {}
+      renderer_(std::make_unique<render::Renderer>(world.VisualModel())) {
+  if (config_.cues) cues_ = config_.cue_list ? *config_.cue_list : task.cues;
+  for (const auto& c : cues_) {
+    need_depth_ = need_depth_ || c.needs_depth();
+    history_length_ = std::max(history_length_, c.history());
+  }
+}
+
+double GripperOpening(const sim::World& world) {
+  const sim::RobotModel& model = world.robot_model();
+  const std::string& finger = world.spec().control.finger_joint;
+  double span = 0.0, lower = 0.0;
+  for (const auto& j : model.joints) {
+    const bool master = j.name == finger;
+    const bool follower =
+        j.mimic && j.mimic->joint >= 0 && model.joints[j.mimic->joint].name == finger;
+    if (master || follower) {
+      span += j.upper - j.lower;
+      lower += j.lower;
+    }
+  }
+  const Eigen::Vector2d f = world.FingerPositions();
+  return span > 0 ? std::clamp((f.sum() - lower) / span, 0.0, 1.0) : 1.0;
+}
+
+int Observer::CueIndex(const std::string& name) const {
+  for (size_t i = 0; i < cues_.size(); ++i) {
+    if (cues_[i].name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
 
 Observer::~Observer() = default;
 
@@ -31,6 +62,7 @@ void Observer::SetEpisode(double azimuth_offset_deg, const cue::Perturbation& pe
   azimuth_offset_deg_ = azimuth_offset_deg;
   perturbation_ = perturbation;
   perturbation_seed_ = seed;
+  tcp_history_.clear();
 }
 
 core::Camera Observer::FrontCamera() const {
@@ -49,6 +81,11 @@ const Frame& Observer::Observe(const sim::World& world, bool render) {
   f.ee_ori = core::AxisAngleFromRotation(X_tcp.linear());
   f.fingers = world.FingerPositions();
   f.joints = world.ArmPositions();
+  f.gripper_opening = GripperOpening(world);
+  tcp_history_.push_back(f.ee_pos);
+  if (static_cast<int>(tcp_history_.size()) > history_length_) {
+    tcp_history_.erase(tcp_history_.begin());
+  }
 
   f.front.camera = FrontCamera();
   f.wrist.camera.intrinsics = IntrinsicsOf(task_->cameras.wrist.intrinsics);
@@ -70,16 +107,27 @@ const Frame& Observer::Observe(const sim::World& world, bool render) {
   std::array<render::RenderOutput, 2> outs;
   outs[0].rgb = std::move(f.front.rgb);
   outs[1].rgb = std::move(f.wrist.rgb);
+  outs[0].depth = std::move(f.front.depth);
+  outs[1].depth = std::move(f.wrist.depth);
   const int first = config_.front ? 0 : 1, count = (config_.front ? 1 : 0) + (config_.wrist ? 1 : 0);
-  renderer_->RenderViews(visual, std::span(cameras).subspan(first, count), {},
-                         std::span(outs).subspan(first, count));
+  renderer_->RenderViews(visual, std::span(cameras).subspan(first, count),
+                         {.depth = need_depth_}, std::span(outs).subspan(first, count));
   f.front.rgb = std::move(outs[0].rgb);
   f.wrist.rgb = std::move(outs[1].rgb);
+  f.front.depth = std::move(outs[0].depth);
+  f.wrist.depth = std::move(outs[1].depth);
   for (View* v : {&f.front, &f.wrist}) {
     if ((v == &f.front && !config_.front) || (v == &f.wrist && !config_.wrist)) continue;
-    const auto geometry = cue::ComputeCueGeometry(v->cue_camera, f.ee_pos, config_.cue);
-    v->cue_tcp_behind_camera = geometry.tcp_behind_camera;
-    if (config_.cues) cue::DrawCue(geometry, config_.cue, &v->rgb, &v->cue);
+    v->cue_tcp_behind_camera = !v->cue_camera.Project(f.ee_pos).has_value();
+    cue::CueInputs in;
+    in.camera = v->cue_camera;
+    in.X_W_tcp = X_tcp;
+    in.gripper_opening = f.gripper_opening;
+    in.rgb = &v->rgb;
+    in.depth = v->depth;
+    in.tcp_history = tcp_history_;
+    v->cues.resize(cues_.size());
+    for (size_t i = 0; i < cues_.size(); ++i) cue::ComputeCue(cues_[i], in, &v->cues[i]);
   }
   return f;
 }
@@ -100,11 +148,21 @@ policy::NdArray Float32Vector(const Eigen::VectorXd& v) {
 }
 
 policy::Map ToPolicyObservationImpl(const Frame& f, const sim::World& world,
-                                    const ObservationConfig& c, const std::string& prompt) {
+                                    const ObservationConfig& c,
+                                    const std::vector<cue::CueSpec>& cues,
+                                    const std::string& prompt) {
   policy::Map obs;
   auto view = [&](const View& v, const std::string& key, const char* camera_name) {
     obs[key] = ImageArray(v.rgb);
-    if (c.cues) obs[key + c.cue_suffix] = ImageArray(v.cue);
+    for (size_t i = 0; i < cues.size() && i < v.cues.size(); ++i) {
+      const std::string k = key + "_" + cues[i].name;
+      if (cues[i].is_float()) {
+        obs[k] = policy::NdArray::FromFloat32({v.rgb.height, v.rgb.width, cues[i].channels()},
+                                              v.cues[i].values);
+      } else {
+        obs[k] = ImageArray(v.cues[i].image);
+      }
+    }
     if (c.cameras) {
       // The camera the cue was computed from: what the policy is told the calibration is.
       obs[std::string("observation/") + camera_name + "_intrinsics"] =
@@ -144,7 +202,7 @@ policy::Map ToPolicyObservationImpl(const Frame& f, const sim::World& world,
 }  // namespace
 
 policy::Map Observer::ToPolicyObservation(const Frame& frame, const sim::World& world) const {
-  return ToPolicyObservationImpl(frame, world, config_, task_->instruction);
+  return ToPolicyObservationImpl(frame, world, config_, cues_, task_->instruction);
 }
 
 }  // namespace axisbench::eval

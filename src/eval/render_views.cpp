@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "axisbench/core/rng.hpp"
+#include "axisbench/cue/plucker.hpp"
 #include "axisbench/cue/png.hpp"
 #include "axisbench/eval/observer.hpp"
 #include "axisbench/render/renderer.hpp"
@@ -52,7 +53,9 @@ std::vector<std::filesystem::path> RenderTaskViews(const std::filesystem::path& 
   const task::TaskSpec task = task::LoadTask(task_path);
   core::Rng rng = core::Rng::ForEpisode(options.seed, 0);
   const sim::World world(task::MakeWorldSpec(task, task::SampleInitialPlacement(task, rng)));
-  Observer observer(task, world);
+  ObservationConfig config;
+  config.cue_list = options.cues ? cue::SelectCues(*options.cues, task.cues) : task.cues;
+  Observer observer(task, world, config);
   observer.SetEpisode(options.azimuth_offset_deg, {}, options.seed);
   const Frame& f = observer.Observe(world);
 
@@ -64,12 +67,30 @@ std::vector<std::filesystem::path> RenderTaskViews(const std::filesystem::path& 
   };
   write(f.front.rgb, "front.png");
   write(f.wrist.rgb, "wrist.png");
-  write(f.front.cue, "front_cue.png");
-  write(f.wrist.cue, "wrist_cue.png");
-  cue::CueConfig overlay = observer.config().cue;
-  overlay.inject = cue::CueInject::kOverlay;
-  write(cue::MakeAxisCue(f.front.cue_camera, f.ee_pos, overlay, &f.front.rgb).image,
-        "front_overlay.png");
+  const auto& cues = observer.cues();
+  for (const auto& [view, name] : {std::pair{&f.front, "front"}, std::pair{&f.wrist, "wrist"}}) {
+    for (size_t i = 0; i < cues.size(); ++i) {
+      const std::string file = std::string(name) + "_" + cues[i].name + ".png";
+      if (cues[i].is_float()) {
+        core::Image img;
+        cue::PluckerDirectionImage(view->cues[i].values, view->rgb.width, view->rgb.height, &img);
+        write(img, file.c_str());
+      } else {
+        write(view->cues[i].image, file.c_str());
+      }
+    }
+  }
+  if (!options.cues) {
+    for (size_t i = 0; i < cues.size(); ++i) {
+      if (cues[i].is_float()) continue;
+      write(f.front.cues[i].image, "front_cue.png");
+      write(f.wrist.cues[i].image, "wrist_cue.png");
+      break;
+    }
+    cue::CueConfig overlay = cue::BuiltinCue("axis_overlay")->axis;
+    write(cue::MakeAxisCue(f.front.cue_camera, f.ee_pos, overlay, &f.front.rgb).image,
+          "front_overlay.png");
+  }
   if (options.depth || options.segmentation) {
     Observer& obs = observer;
     const auto front = obs.RenderWithDepth(world, f.front.camera);

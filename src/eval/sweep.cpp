@@ -19,7 +19,7 @@ Eigen::Vector2d Vec2(const core::JsonPath& p) {
 SweepSpec ParseSweep(const core::Json& json, const std::string& source) {
   const core::JsonPath root(json, source);
   root.RequireKeys({"name", "grid", "azimuth_offsets_deg", "perturbations", "repeats", "seed",
-                    "max_steps", "replan_steps", "observation"});
+                    "max_steps", "replan_steps", "observation", "cues"});
   SweepSpec s;
   s.source = source;
   s.name = root.StringOr("name", "sweep");
@@ -70,6 +70,7 @@ SweepSpec ParseSweep(const core::Json& json, const std::string& source) {
     s.observation.cameras = o.BoolOr("cameras", true);
     s.observation.privileged = o.BoolOr("privileged", false);
   }
+  if (root.Has("cues")) s.observation.cue_list = cue::ParseCueList(root["cues"]);
   return s;
 }
 
@@ -84,7 +85,7 @@ core::Json SweepToJson(const SweepSpec& s) {
     perts.push_back({{"rotation_deg", p.rotation_deg}, {"translation_cm", p.translation_cm},
                      {"focal_pct", p.focal_pct}, {"principal_px", p.principal_px}});
   }
-  return {{"name", s.name},
+  core::Json j = {{"name", s.name},
           {"grid",
            {{"object", s.grid.object},
             {"center", {s.grid.center.x(), s.grid.center.y()}},
@@ -104,6 +105,8 @@ core::Json SweepToJson(const SweepSpec& s) {
             {"cues", s.observation.cues},
             {"cameras", s.observation.cameras},
             {"privileged", s.observation.privileged}}}};
+  if (s.observation.cue_list) j["cues"] = cue::CueListToJson(*s.observation.cue_list);
+  return j;
 }
 
 int EpisodeCount(const SweepSpec& s) {

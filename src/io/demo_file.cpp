@@ -97,13 +97,14 @@ void WriteScalarAttribute(hid_t obj, const char* name, hid_t file_type, hid_t me
 
 void WriteDataset(hid_t group, const std::string& name, hid_t file_type, hid_t mem_type,
                   const std::vector<hsize_t>& dims, const void* data, bool frame_chunks,
-                  int gzip_level, const std::string& where) {
+                  int gzip_level, const std::string& where, bool shuffle = false) {
   Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
   Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
   if (frame_chunks) {
     std::vector<hsize_t> chunk = dims;
     chunk[0] = 1;
     H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data());
+    if (shuffle) H5Pset_shuffle(dcpl.get());  // byte planes of floats compress far better
     H5Pset_deflate(dcpl.get(), static_cast<unsigned>(gzip_level));
   }
   Handle ds(Check(H5Dcreate2(group, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(),
@@ -132,6 +133,12 @@ void CheckSize(size_t have, size_t want, const std::string& where) {
 int ImageSequence::frames() const {
   const size_t frame = static_cast<size_t>(height) * width * 3;
   return frame == 0 ? 0 : static_cast<int>(rgb.size() / frame);
+}
+
+int Float32Sequence::frames() const {
+  size_t frame = 1;
+  for (int d : frame_shape) frame *= static_cast<size_t>(d);
+  return frame == 0 ? 0 : static_cast<int>(values.size() / frame);
 }
 
 int ArraySequence::frames() const {
@@ -219,6 +226,23 @@ int DemoWriter::AddDemo(const DemoRecord& d) {
     }
     CheckSize(arr.values.size(), t * frame, where + "/obs/" + key);
   }
+  for (const auto& [key, arr] : d.float32_arrays) {
+    CheckName(key, where + "/obs");
+    if (d.images.count(key) != 0 || d.arrays.count(key) != 0) {
+      throw InputError(where + "/obs/" + key + ": given twice");
+    }
+    size_t frame = 1;
+    for (int s : arr.frame_shape) {
+      if (s < 1) throw InputError(where + "/obs/" + key + ": frame shape must be positive");
+      frame *= static_cast<size_t>(s);
+    }
+    CheckSize(arr.values.size(), t * frame, where + "/obs/" + key);
+  }
+  for (const auto& [key, value] : d.attributes) {
+    if (key.empty() || key == "num_samples" || key == "seed" || key == "success") {
+      throw InputError(where + ": attribute name '" + key + "' is empty or reserved");
+    }
+  }
 
   Handle demo = Group(m.data.get(), name, m.Where());
   WriteDataset(demo.get(), "actions", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {t, kActionSize},
@@ -241,6 +265,15 @@ int DemoWriter::AddDemo(const DemoRecord& d) {
     WriteDataset(obs.get(), key, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, dims, arr.values.data(), false,
                  0, where + "/obs");
   }
+  for (const auto& [key, arr] : d.float32_arrays) {
+    std::vector<hsize_t> dims = {t};
+    for (int s : arr.frame_shape) dims.push_back(static_cast<hsize_t>(s));
+    WriteDataset(obs.get(), key, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, dims, arr.values.data(), true,
+                 m.options.gzip_level, where + "/obs", true);
+  }
+  for (const auto& [key, value] : d.attributes) {
+    WriteScalarAttribute(demo.get(), key.c_str(), H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &value, where);
+  }
   Handle boolean = BoolType();
   const int8_t success = d.success ? 1 : 0;
   WriteScalarAttribute(demo.get(), "seed", H5T_STD_U64LE, H5T_NATIVE_UINT64, &d.seed, where);
@@ -255,6 +288,18 @@ int DemoWriter::AddDemo(const DemoRecord& d) {
   demo.Close();
   m.Flush();
   return k;
+}
+
+void DemoWriter::SetDataAttribute(const std::string& name, const std::string& value) {
+  Impl& m = *impl_;
+  if (m.closed) throw Error(m.path.string() + ": SetDataAttribute after Close");
+  if (name.empty() || name == "env_args" || name == "total") {
+    throw InputError(m.Where() + ": data attribute name '" + name + "' is empty or reserved");
+  }
+  Handle str = Utf8StringType();
+  const char* text = value.c_str();
+  WriteScalarAttribute(m.data.get(), name.c_str(), str.get(), str.get(), &text, m.Where());
+  m.Flush();
 }
 
 void DemoWriter::Close() {
@@ -397,6 +442,36 @@ bool ReadU64Attribute(hid_t obj, const char* name, uint64_t* value, const std::s
   return true;
 }
 
+// Every scalar float attribute of `obj` (num_samples, seed and success are integers).
+std::map<std::string, double> ReadFloatAttributes(hid_t obj, const std::string& where) {
+  std::vector<std::string> names;
+  auto collect = [](hid_t, const char* name, const H5A_info_t*, void* out) -> herr_t {
+    static_cast<std::vector<std::string>*>(out)->push_back(name);
+    return 0;
+  };
+  hsize_t idx = 0;
+  if (H5Aiterate2(obj, H5_INDEX_NAME, H5_ITER_INC, &idx, collect, &names) < 0) {
+    throw InputError(where + ": cannot list attributes");
+  }
+  std::map<std::string, double> out;
+  for (const auto& name : names) {
+    Handle attr(H5Aopen(obj, name.c_str(), H5P_DEFAULT), H5Aclose);
+    if (!attr.valid()) throw InputError(where + ": cannot open attribute " + name);
+    Handle type(H5Aget_type(attr.get()), H5Tclose);
+    Handle space(H5Aget_space(attr.get()), H5Sclose);
+    if (H5Tget_class(type.get()) != H5T_FLOAT ||
+        H5Sget_simple_extent_npoints(space.get()) != 1) {
+      continue;
+    }
+    double v = 0.0;
+    if (H5Aread(attr.get(), H5T_NATIVE_DOUBLE, &v) < 0) {
+      throw InputError(where + ": cannot read attribute " + name);
+    }
+    out[name] = v;
+  }
+  return out;
+}
+
 }  // namespace
 
 struct DemoReader::Impl {
@@ -452,6 +527,11 @@ const std::string& DemoReader::env_args() const { return impl_->env_args; }
 int64_t DemoReader::total() const { return impl_->total; }
 int DemoReader::num_demos() const { return impl_->demos; }
 
+std::optional<std::string> DemoReader::DataAttribute(const std::string& name) const {
+  if (H5Aexists(impl_->data.get(), name.c_str()) <= 0) return std::nullopt;
+  return ReadStringAttribute(impl_->data.get(), name.c_str(), impl_->path.string() + ": data");
+}
+
 DemoReader::DemoInfo DemoReader::Info(int k) const {
   const Handle g = impl_->OpenDemo(k);
   const std::string where = impl_->Where(k);
@@ -483,6 +563,7 @@ DemoRecord DemoReader::Read(int k, bool with_obs) const {
   d.states = ReadTable<double>(g.get(), "states", H5T_NATIVE_DOUBLE, t, -1, where, &d.state_size);
   d.rewards = ReadTable<uint8_t>(g.get(), "rewards", H5T_NATIVE_UINT8, t, 0, where);
   d.dones = ReadTable<uint8_t>(g.get(), "dones", H5T_NATIVE_UINT8, t, 0, where);
+  d.attributes = ReadFloatAttributes(g.get(), where);
   if (!with_obs) return d;
   if (H5Lexists(g.get(), "obs", H5P_DEFAULT) <= 0) throw InputError(where + "/obs: missing");
   Handle obs(H5Gopen2(g.get(), "obs", H5P_DEFAULT), H5Gclose);
@@ -507,6 +588,11 @@ DemoRecord DemoReader::Read(int k, bool with_obs) const {
       img.height = static_cast<int>(ds.dims[1]);
       img.width = static_cast<int>(ds.dims[2]);
       img.rgb = ReadAll<uint8_t>(ds, H5T_NATIVE_UINT8, at);
+    } else if (ds.type_class == H5T_FLOAT && ds.type_size == 4) {
+      Float32Sequence& arr = d.float32_arrays[key];
+      for (size_t j = 1; j < ds.dims.size(); ++j)
+        arr.frame_shape.push_back(static_cast<int>(ds.dims[j]));
+      arr.values = ReadAll<float>(ds, H5T_NATIVE_FLOAT, at);
     } else if (ds.type_class == H5T_INTEGER || ds.type_class == H5T_FLOAT) {
       ArraySequence& arr = d.arrays[key];
       for (size_t j = 1; j < ds.dims.size(); ++j)

@@ -72,12 +72,12 @@ RenderBenchResult BenchRenderViews(Renderer& renderer, std::span<const BenchObse
     }
   }
   std::vector<RenderOutput> outs(views);
-  const RenderRequest rgb_only;
+  const RenderRequest request{.depth = options.depth};
   size_t next = 0;
   auto one = [&]() {
     const BenchObservation& o = stream[next];
     next = (next + 1) % stream.size();
-    renderer.RenderViews(o.frame, o.cameras, rgb_only, outs);
+    renderer.RenderViews(o.frame, o.cameras, request, outs);
     if (per_observation) per_observation(o, outs);
   };
   for (int i = 0; i < options.warmup_observations; ++i) one();

@@ -477,7 +477,7 @@ int TaskSpec::ArticulatedIndex(const std::string& articulated_name) const {
 TaskSpec ParseTask(const Json& json, const std::string& source) {
   const JsonPath root(json, source);
   root.RequireKeys({"name", "instruction", "objects", "articulated", "spawn_clearance", "cameras",
-                    "control", "success", "expert"});
+                    "control", "success", "expert", "cues"});
   TaskSpec t;
   t.name = Name(root["name"]);
   t.instruction = root["instruction"].String();
@@ -522,6 +522,7 @@ TaskSpec ParseTask(const Json& json, const std::string& source) {
   }
   t.success = ParseSuccess(root["success"], t);
   if (root.Has("expert")) t.expert = ParseExpert(root["expert"]);
+  if (root.Has("cues")) t.cues = cue::ParseCueList(root["cues"]);
   if (t.success.type == SuccessSpec::Type::kJoint) {
     const int i = t.ArticulatedIndex(t.success.articulated);
     const auto urdf = core::ResolveResource(t.articulated[i].spec.urdf);
@@ -564,7 +565,8 @@ Json TaskToJson(const TaskSpec& t) {
             {"gravity", t.physics.gravity},
             {"max_steps", t.max_steps}}},
           {"success", SuccessToJson(t.success)},
-          {"expert", ExpertToJson(t.expert)}};
+          {"expert", ExpertToJson(t.expert)},
+          {"cues", cue::CueListToJson(t.cues)}};
 }
 
 }  // namespace axisbench::task

@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "axisbench/core/camera.hpp"
+#include "axisbench/core/error.hpp"
+#include "axisbench/core/json.hpp"
 #include "axisbench/core/resources.hpp"
 #include "axisbench/eval/observer.hpp"
 #include "axisbench/io/demo_file.hpp"
@@ -99,6 +101,102 @@ TEST_F(DemoTest, AKnownColourObjectLandsWhereTheCameraModelPutsIt) {
   const uint8_t* rgb = &images.rgb[(static_cast<size_t>(v) * images.width + u) * 3];
   EXPECT_GT(rgb[1], rgb[0] + 20) << "pixel (" << u << ", " << v << ") is not the pear's green";
   EXPECT_GT(rgb[1], rgb[2] + 20);
+}
+
+// pick_up_bowl with small images (the cue arrays of 256² views would make a slow test).
+fs::path SmallImageTask(const fs::path& dir, int size) {
+  core::Json j = core::ReadJsonFile(core::ResolveResource("tasks/pick_up_bowl.json"));
+  for (const char* view : {"front", "wrist"}) {
+    j["cameras"][view]["width"] = size;
+    j["cameras"][view]["height"] = size;
+  }
+  const fs::path path = dir / "small_bowl.json";
+  core::WriteJsonFile(path, j);
+  return path;
+}
+
+TEST_F(DemoTest, CuesAndAzimuthsAreRecordedAndTheCuesCommandReproducesThem) {
+  constexpr int kSize = 48;               // pixels
+  constexpr double kPluckerTol = 1e-6;    // float32 rays, direct vs re-rendered
+  const std::vector<std::string> all = {"axis_cue", "reticle", "trace", "plucker"};
+  DemoOptions o;
+  o.task = SmallImageTask(dir_, kSize);
+  o.episodes = 3;
+  o.seed = 2;
+  o.progress = false;
+  o.cues = all;
+  o.azimuths_deg = {-45.0, 0.0, 22.5};
+  o.out = dir_ / "direct.hdf5";
+  GenerateDemos(o);
+  DemoOptions plain = o;
+  plain.cues = std::vector<std::string>{"axis_cue"};
+  plain.out = dir_ / "plain.hdf5";
+  GenerateDemos(plain);
+
+  const io::DemoReader direct(o.out);
+  const auto listed = nlohmann::json::parse(direct.DataAttribute("cues").value());
+  ASSERT_EQ(listed.size(), 4u);
+  EXPECT_EQ(listed[3]["type"], "plucker");
+  ASSERT_EQ(direct.num_demos(), 3);
+  for (int k = 0; k < 3; ++k) {
+    const io::DemoRecord d = direct.Read(k, true);
+    const int T = d.num_samples();
+    EXPECT_EQ(d.attributes.at("azimuth_offset_deg"), o.azimuths_deg[k]);
+    for (const char* view : {kFrontDatasetView, kWristDatasetView}) {
+      for (const char* name : {"axis_cue", "reticle", "trace"}) {
+        const auto& img = d.images.at(std::string(view) + "_" + name);
+        EXPECT_EQ(img.frames(), T);
+        EXPECT_EQ(img.width, kSize);
+      }
+      const auto& rays = d.float32_arrays.at(std::string(view) + "_plucker");
+      EXPECT_EQ(rays.frame_shape, (std::vector<int>{kSize, kSize, 6}));
+      EXPECT_EQ(rays.frames(), T);
+    }
+  }
+  // The viewpoint moves the front camera, so the extrinsics differ between demos 0 and 1.
+  const auto e0 = direct.Read(0, true).arrays.at("agentview_extrinsics").values;
+  const auto e1 = direct.Read(1, true).arrays.at("agentview_extrinsics").values;
+  EXPECT_NE(std::vector<double>(e0.begin(), e0.begin() + 16),
+            std::vector<double>(e1.begin(), e1.begin() + 16));
+
+  // Added afterwards to the file recorded without them: the same arrays.
+  AddCuesOptions add;
+  add.demos = plain.out;
+  add.out = dir_ / "added.hdf5";
+  add.cues = {"reticle", "trace", "plucker"};
+  const auto before = fs::last_write_time(plain.out);
+  const AddCuesSummary summary = AddCuesToDemos(add);
+  EXPECT_EQ(summary.demos, 3);
+  EXPECT_EQ(fs::last_write_time(plain.out), before);
+  EXPECT_FALSE(fs::exists(add.out.string() + ".partial"));
+  const io::DemoReader added(add.out);
+  EXPECT_EQ(nlohmann::json::parse(added.DataAttribute("cues").value()).size(), 4u);
+  for (int k = 0; k < 3; ++k) {
+    const io::DemoRecord a = added.Read(k, true), d = direct.Read(k, true);
+    EXPECT_EQ(a.states, d.states);
+    for (const auto& [key, img] : d.images) {
+      ASSERT_EQ(a.images.count(key), 1u) << key;
+      EXPECT_TRUE(a.images.at(key).rgb == img.rgb) << "demo " << k << " " << key;
+    }
+    for (const auto& [key, rays] : d.float32_arrays) {
+      const auto& b = a.float32_arrays.at(key).values;
+      ASSERT_EQ(b.size(), rays.values.size());
+      double worst = 0.0;
+      for (size_t i = 0; i < b.size(); ++i) {
+        worst = std::max(worst, static_cast<double>(std::abs(b[i] - rays.values[i])));
+      }
+      EXPECT_LE(worst, kPluckerTol) << key;
+    }
+  }
+  // The Python checker accepts both files with the cues listed.
+  const auto check = testing::RunProcess(
+      {"/usr/bin/python3", (core::ResourceRoot() / "scripts/inspect_demos.py").string(),
+       add.out.string(), "--cues", "plucker,reticle,trace"});
+  EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
+  // The input is never the output.
+  AddCuesOptions same = add;
+  same.out = add.demos;
+  EXPECT_THROW(AddCuesToDemos(same), InputError);
 }
 
 }  // namespace

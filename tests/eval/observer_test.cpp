@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include "axisbench/core/resources.hpp"
+#include "axisbench/cue/plucker.hpp"
+#include "axisbench/cue/reticle.hpp"
+#include "axisbench/cue/trace.hpp"
 #include "axisbench/task/placement.hpp"
 #include "common/matchers.hpp"
 
@@ -59,8 +62,9 @@ TEST_F(ObserverTest, ZeroPerturbationCuesUseTheTrueCamerasAndAPerturbationIsFixe
   const Frame& f = observer.Observe(world_);
   EXPECT_EQ(f.front.cue_camera.X_WC.matrix(), f.front.camera.X_WC.matrix());
   EXPECT_EQ(f.wrist.cue_camera.X_WC.matrix(), f.wrist.camera.X_WC.matrix());
-  const core::Image cue = f.front.cue;
-  EXPECT_EQ(cue, cue::MakeAxisCue(f.front.camera, f.ee_pos, observer.config().cue).image);
+  ASSERT_EQ(observer.CueIndex("axis_cue"), 0);
+  const core::Image cue = f.front.cues[0].image;
+  EXPECT_EQ(cue, cue::MakeAxisCue(f.front.camera, f.ee_pos, cue::CueConfig{}).image);
   // A 10 degree azimuth offset moves the front camera about the orbit target.
   Observer straight(task_, world_);
   EXPECT_GT((straight.FrontCamera().X_WC.translation() - f.front.camera.X_WC.translation()).norm(),
@@ -95,6 +99,109 @@ TEST_F(ObserverTest, PrivilegedKeysCarryObjectPoses) {
   EXPECT_TRUE(testing::EigenNear(Eigen::Vector3d(obs.at("privileged/bowl_pos").AsNdArray().AsMatrix()),
                                  world_.ObjectPose(bowl).translation(), kExactTol));
   EXPECT_FALSE(obs.contains("observation/image_axis_cue"));
+}
+
+std::vector<cue::CueSpec> Presets(std::initializer_list<const char*> names) {
+  std::vector<cue::CueSpec> out;
+  for (const char* n : names) out.push_back(*cue::BuiltinCue(n));
+  return out;
+}
+
+TEST_F(ObserverTest, EveryCueTypeReachesTheObservationWithItsShapeAndDtype) {
+  ObservationConfig config;
+  config.cue_list = Presets({"axis_cue", "reticle", "trace", "plucker", "axis_overlay"});
+  Observer observer(task_, world_, config);
+  const Frame& f = observer.Observe(world_);
+  const policy::Map obs = observer.ToPolicyObservation(f, world_);
+  const int64_t w = task_.cameras.front.intrinsics.width, h = task_.cameras.front.intrinsics.height;
+  for (const char* view : {"observation/image", "observation/wrist_image"}) {
+    for (const char* name : {"_axis_cue", "_reticle", "_trace", "_axis_overlay"}) {
+      const auto& a = obs.at(std::string(view) + name).AsNdArray();
+      EXPECT_EQ(a.dtype, "|u1") << view << name;
+      EXPECT_EQ(a.shape, (std::vector<int64_t>{h, w, 3})) << view << name;
+    }
+    const auto& p = obs.at(std::string(view) + "_plucker").AsNdArray();
+    EXPECT_EQ(p.dtype, "<f4");
+    EXPECT_EQ(p.shape, (std::vector<int64_t>{h, w, 6}));
+  }
+  // The plucker rays are those of the exported (cue) camera, bit for bit.
+  std::vector<float> rays;
+  cue::ComputePluckerRays(f.wrist.cue_camera, &rays);
+  EXPECT_EQ(f.wrist.cues[observer.CueIndex("plucker")].values, rays);
+  // The overlay is the RGB where the concat cue is black.
+  const core::Image& concat = f.front.cues[0].image;
+  const core::Image& overlay = f.front.cues[observer.CueIndex("axis_overlay")].image;
+  for (size_t i = 0; i < concat.data.size(); i += 3) {
+    if (concat.data[i] | concat.data[i + 1] | concat.data[i + 2]) continue;
+    ASSERT_EQ(overlay.data[i], f.front.rgb.data[i]);
+  }
+}
+
+TEST_F(ObserverTest, DepthIsRenderedOnlyWhenACueNeedsIt) {
+  Observer plain(task_, world_);
+  EXPECT_TRUE(plain.Observe(world_).front.depth.empty());
+  ObservationConfig config;
+  config.cue_list = Presets({"reticle"});
+  Observer with_reticle(task_, world_, config);
+  const Frame& f = with_reticle.Observe(world_);
+  EXPECT_EQ(f.front.depth.size(), f.front.rgb.data.size() / 3);
+  EXPECT_EQ(f.wrist.depth.size(), f.wrist.rgb.data.size() / 3);
+}
+
+// In the rendered scene the reticle runs from the TCP's pixel to where the rendered depth
+// shows the surface under the gripper.
+TEST_F(ObserverTest, ReticleEndsWhereTheRenderedDepthShowsTheScene) {
+  constexpr double kStartTolPx = 1.0;   // pixels
+  constexpr double kDepthTolM = 0.005;  // end point's camera z vs rendered depth, m
+  ObservationConfig config;
+  config.cue_list = Presets({"reticle"});
+  Observer observer(task_, world_, config);
+  const Frame& f = observer.Observe(world_);
+  const cue::ReticleConfig rc;
+  for (const View* v : {&f.front, &f.wrist}) {
+    const cue::ReticleGeometry g = cue::ComputeReticleGeometry(
+        v->cue_camera, world_.TcpPose(), v->depth, f.gripper_opening, rc);
+    ASSERT_TRUE(g.hit);
+    EXPECT_LE((g.start_px - *v->cue_camera.Project(f.ee_pos)).norm(), kStartTolPx);
+    const long u = std::lround(g.end_px.x()), px_v = std::lround(g.end_px.y());
+    const float d = v->depth[px_v * v->rgb.width + u];
+    const double z = (v->cue_camera.T_cw() * g.end_W.homogeneous())(2);
+    EXPECT_NEAR(z, d, kDepthTolM);
+    // Home pose: the TCP points down, so the reticle ends below it, on or above the table.
+    EXPECT_LT(g.end_W.z(), f.ee_pos.z());
+    EXPECT_GT(g.end_W.z(), -kDepthTolM);
+    // The drawn cue is this geometry, in the open gripper's colour.
+    core::Image drawn;
+    cue::DrawReticle(g, rc, &drawn);
+    EXPECT_EQ(drawn, v->cues[0].image);
+    EXPECT_EQ(g.rgb, rc.open_rgb);
+  }
+}
+
+TEST_F(ObserverTest, TraceFollowsTheTcpOverTheLastStepsOfTheEpisode) {
+  ObservationConfig config;
+  config.cue_list = Presets({"trace"});
+  Observer observer(task_, world_, config);
+  observer.SetEpisode(0.0, {}, 1);
+  std::vector<Eigen::Vector3d> visited;
+  sim::Action a = sim::Action::Zero();
+  a[1] = 0.02;
+  for (int t = 0; t < 14; ++t) {
+    visited.push_back(world_.TcpPose().translation());
+    observer.Observe(world_);
+    world_.Step(a);
+  }
+  const Frame& f = observer.Observe(world_);
+  visited.push_back(world_.TcpPose().translation());
+  core::Image expected;
+  cue::DrawTrace(f.front.cue_camera, visited, cue::TraceConfig{}, &expected);
+  EXPECT_EQ(f.front.cues[0].image, expected);
+  // A new episode starts a new trace: one dot.
+  observer.SetEpisode(0.0, {}, 1);
+  const Frame& g = observer.Observe(world_);
+  cue::DrawTrace(g.front.cue_camera, std::vector<Eigen::Vector3d>{world_.TcpPose().translation()},
+                 cue::TraceConfig{}, &expected);
+  EXPECT_EQ(g.front.cues[0].image, expected);
 }
 
 }  // namespace

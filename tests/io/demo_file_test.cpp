@@ -298,5 +298,54 @@ TEST_F(DemoFileTest, H5pyReadsPixelsAndAttributesAsWritten) {
   EXPECT_EQ(r["compression"], "gzip");
 }
 
+// Float32 arrays (per-pixel rays), extra float64 demo attributes and data string attributes
+// come back exactly, and h5py sees them with their documented dtype and chunking.
+TEST_F(DemoFileTest, Float32ArraysAndExtraAttributesRoundTrip) {
+  const auto path = dir_ / "demos.hdf5";
+  DemoRecord d = MakeDemo(0, 3);
+  Float32Sequence& rays = d.float32_arrays["agentview_plucker"];
+  rays.frame_shape = {kHeight, kWidth, 6};
+  for (int i = 0; i < 3 * kHeight * kWidth * 6; ++i) rays.values.push_back(1.0f / (i + 3));
+  d.attributes["azimuth_offset_deg"] = -22.5;
+  DemoWriter w(path, kEnvArgs);
+  w.SetDataAttribute("cues", R"([{"name":"plucker","type":"plucker"}])");
+  w.AddDemo(d);
+  EXPECT_THROW(w.SetDataAttribute("env_args", "x"), InputError);
+  w.Close();
+
+  const DemoReader r(path);
+  EXPECT_EQ(r.DataAttribute("cues").value(), R"([{"name":"plucker","type":"plucker"}])");
+  EXPECT_FALSE(r.DataAttribute("nothing").has_value());
+  const DemoRecord back = r.Read(0, true);
+  ASSERT_EQ(back.float32_arrays.count("agentview_plucker"), 1u);
+  EXPECT_EQ(back.float32_arrays.at("agentview_plucker").frame_shape, rays.frame_shape);
+  EXPECT_EQ(back.float32_arrays.at("agentview_plucker").values, rays.values);
+  EXPECT_EQ(back.arrays.count("agentview_plucker"), 0u);
+  EXPECT_EQ(back.attributes.at("azimuth_offset_deg"), -22.5);
+  EXPECT_EQ(back.attributes.size(), 1u);  // seed, success, num_samples are not float
+
+  const std::string code =
+      "import h5py, json, sys\n"
+      "d = h5py.File(sys.argv[1], 'r')['data/demo_0']\n"
+      "p = d['obs/agentview_plucker']\n"
+      "print(json.dumps({'dtype': str(p.dtype), 'shape': list(p.shape), 'chunks': list(p.chunks),"
+      " 'az': float(d.attrs['azimuth_offset_deg'])}))\n";
+  const auto run = testing::RunProcess({kPython, "-c", code, path.string()});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto j = nlohmann::json::parse(run.out);
+  EXPECT_EQ(j["dtype"], "float32");
+  EXPECT_EQ(j["shape"], nlohmann::json::array({3, kHeight, kWidth, 6}));
+  EXPECT_EQ(j["chunks"], nlohmann::json::array({1, kHeight, kWidth, 6}));
+  EXPECT_EQ(j["az"], -22.5);
+
+  DemoRecord bad = MakeDemo(1, 3);
+  bad.float32_arrays["x"] = {{2}, {1.0f}};
+  EXPECT_NE(MessageOf([&] {
+              DemoWriter w2(dir_ / "bad.hdf5", kEnvArgs);
+              w2.AddDemo(bad);
+            }).find("obs/x"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace axisbench::io

@@ -155,3 +155,78 @@ def test_command_line_json_and_exit_codes(good, tmp_path):
     junk.write_text("not hdf5")
     p = run_script(junk)
     assert p.returncode == 2 and "cannot open as HDF5" in p.stderr
+
+
+def plucker_frames(steps):
+    """Unit directions (not all equal) and their moments about a centre c: m = c x d."""
+    d = np.zeros((steps, HEIGHT, WIDTH, 3))
+    d[..., 0] = np.linspace(-0.5, 0.5, WIDTH)[None, None, :]
+    d[..., 2] = 1.0
+    d /= np.linalg.norm(d, axis=-1, keepdims=True)
+    m = np.cross(np.array([0.3, -0.2, 1.0]), d)
+    return np.concatenate([d, m], axis=-1).astype(np.float32)
+
+
+@pytest.fixture
+def with_cues(tmp_path):
+    path = make_file(tmp_path / "cues.hdf5")
+    with h5py.File(path, "r+") as f:
+        data = f["data"]
+        data.attrs["cues"] = json.dumps([{"name": "axis_cue", "type": "axis"},
+                                         {"name": "reticle", "type": "reticle"},
+                                         {"name": "plucker", "type": "plucker"}])
+        env = json.loads(data.attrs["env_args"])
+        env["azimuths_deg"] = [-45.0, 0.0, 45.0]
+        data.attrs["env_args"] = json.dumps(env)
+        for k in range(3):
+            demo = data[f"demo_{k}"]
+            demo.attrs["azimuth_offset_deg"] = [-45.0, 0.0, 45.0][k]
+            steps = int(demo.attrs["num_samples"])
+            for view in VIEWS:
+                demo["obs"].create_dataset(f"{view}_reticle",
+                                           data=np.zeros((steps, HEIGHT, WIDTH, 3), np.uint8),
+                                           chunks=(1, HEIGHT, WIDTH, 3), compression="gzip")
+                demo["obs"].create_dataset(f"{view}_plucker", data=plucker_frames(steps),
+                                           chunks=(1, HEIGHT, WIDTH, 6), compression="gzip")
+    return path
+
+
+def test_listed_cues_are_checked_with_their_shapes_and_dtypes(with_cues):
+    r = inspect_demos.inspect(with_cues)
+    assert r["problems"] == []
+    assert [c["name"] for c in r["cues"]] == ["axis_cue", "reticle", "plucker"]
+    assert r["keys"]["obs/agentview_plucker"] == {"shape": f"(T,{HEIGHT},{WIDTH},6)",
+                                                  "dtype": "float32"}
+    assert r["azimuths"] == {"-45": 1, "0": 1, "45": 1}
+    assert r["extra_obs"] == []
+
+
+@pytest.mark.parametrize("spoil, expected", [
+    (lambda f: f["data/demo_1/obs"].__delitem__("eye_in_hand_plucker"),
+     "data/demo_1/obs/eye_in_hand_plucker: missing"),
+    (lambda f: replace(f, "data/demo_0/obs/agentview_plucker",
+                       plucker_frames(5).astype(np.float64), chunks=(1, HEIGHT, WIDTH, 6),
+                       compression="gzip"),
+     "data/demo_0/obs/agentview_plucker: dtype float64, expected float32"),
+    (lambda f: replace(f, "data/demo_0/obs/agentview_plucker", 2 * plucker_frames(5),
+                       chunks=(1, HEIGHT, WIDTH, 6), compression="gzip"),
+     "data/demo_0/obs/agentview_plucker: ray directions are not unit vectors"),
+    (lambda f: replace(f, "data/demo_0/obs/agentview_reticle",
+                       np.zeros((5, HEIGHT + 1, WIDTH, 3), np.uint8),
+                       chunks=(1, HEIGHT + 1, WIDTH, 3), compression="gzip"),
+     "data/demo_0/obs: agentview_rgb is (4, 6) but agentview_reticle is (5, 6)"),
+    (lambda f: f["data/demo_2"].attrs.__setitem__("azimuth_offset_deg", 10.0),
+     "data/demo_2: azimuth_offset_deg 10.0 is not one of env_args' azimuths_deg"),
+    (lambda f: f["data"].attrs.__setitem__("cues", "[{\"name\": 1}]"),
+     "data: attribute cues is not a JSON list"),
+])
+def test_each_cue_problem_is_named(with_cues, spoil, expected):
+    r = spoil_and_inspect(with_cues, spoil)
+    assert not r["ok"]
+    assert any(p.startswith(expected) for p in r["problems"]), r["problems"]
+
+
+def test_required_cues_must_be_listed_and_present(with_cues):
+    assert inspect_demos.inspect(with_cues, VIEWS, ("plucker",))["ok"]
+    r = inspect_demos.inspect(with_cues, VIEWS, ("trace",))
+    assert "data: cue 'trace' asked for but not in the cues attribute" in r["problems"]

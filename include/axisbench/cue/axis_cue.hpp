@@ -23,6 +23,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <string>
 
 #include "axisbench/core/camera.hpp"
 #include "axisbench/core/image.hpp"
@@ -51,6 +52,8 @@ struct CueConfig {
                                    // the arrow's length)
   double epsilon_m = 0.05;         // finite-difference step along each axis, metres
   double min_projected_px = 1.0;   // an axis whose epsilon step projects shorter is omitted
+
+  bool operator==(const CueConfig&) const = default;
 };
 
 enum class AxisStatus {
@@ -77,6 +80,10 @@ struct CueGeometry {
   bool origin_in_image = false;   // o within [-0.5, W - 0.5] x [-0.5, H - 0.5]
   std::array<AxisArrow, 3> axes;  // x, y, z
 };
+
+// Throws InputError("<where>: <key> must be ..., got ...") for a non-positive length,
+// thickness, epsilon, ...
+void ValidateCueConfig(const CueConfig& config, const std::string& where = "cue config");
 
 // The arrows of the cue of `camera` for a TCP at `p_W_tcp` (world frame, metres).
 // Throws InputError for an invalid config (non-positive length, thickness, epsilon, ...).

@@ -1,7 +1,10 @@
 #pragma once
-// The observation benchmark: front + wrist RGB of the simulated scene plus both AxisGuide
-// cues, rendered on one thread.
+// The observation benchmark: front + wrist RGB of the simulated scene plus each view's cues
+// (default: AxisGuide), rendered on one thread; depth too when a cue needs it.
 
+#include <vector>
+
+#include "axisbench/cue/cue_spec.hpp"
 #include "axisbench/render/bench.hpp"
 
 namespace axisbench::eval {
@@ -12,6 +15,7 @@ struct ObservationBenchOptions {
   double front_fovy_deg = 45.0;
   double wrist_fovy_deg = 70.0;
   render::RenderBenchOptions timing;
+  std::vector<cue::CueSpec> cues = cue::DefaultCues();  // computed per view per observation
 };
 
 struct ObservationBenchResult {
@@ -21,7 +25,8 @@ struct ObservationBenchResult {
 };
 
 // Steps sim::BenchScene through the benchmark motion to record `frames` frames (not timed),
-// then times rendering both views and drawing both cues per observation.
+// then times rendering both views (and their depth if a cue needs it) and computing every cue
+// of both views per observation.
 ObservationBenchResult BenchObservations(const ObservationBenchOptions& options = {});
 
 }  // namespace axisbench::eval

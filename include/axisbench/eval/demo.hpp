@@ -1,10 +1,12 @@
 #pragma once
 // Demonstrations: the scripted expert run through the policy path, recorded with both views,
-// both cues, proprioception and camera matrices into an HDF5 file (io::DemoWriter); and their
-// replay from the stored initial state.
+// their cues, proprioception and camera matrices into an HDF5 file (io::DemoWriter); their
+// replay from the stored initial state; and cues added to a recorded file afterwards.
 
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <vector>
 
 namespace axisbench::eval {
 
@@ -15,6 +17,11 @@ struct DemoOptions {
   int workers = 1;           // processes; demos are merged in episode order
   bool keep_failed = false;  // also store episodes the expert failed
   bool progress = true;      // live progress line on stderr
+  // Front-camera azimuth offsets (degrees, like a sweep's azimuth_offsets_deg): episode i is
+  // recorded from azimuths_deg[i % size], so the viewpoint depends on i only.
+  std::vector<double> azimuths_deg = {0.0};
+  // Cues recorded (names among the task's cues and the built-in presets); nullopt: the task's.
+  std::optional<std::vector<std::string>> cues;
 };
 
 struct DemoSummary {
@@ -39,5 +46,27 @@ struct ReplayResult {
 // Replays demo_<k> of `file`: restores its first state, executes the stored actions and
 // compares each state before an action with the stored one.
 ReplayResult ReplayDemo(const std::filesystem::path& file, int k);
+
+// The HDF5 names of the two views (obs/<view>_rgb, obs/<view>_<cue>).
+inline constexpr const char* kFrontDatasetView = "agentview";
+inline constexpr const char* kWristDatasetView = "eye_in_hand";
+
+struct AddCuesOptions {
+  std::filesystem::path demos, out;
+  std::vector<std::string> cues;  // names among the file's task's cues and the presets
+};
+
+struct AddCuesSummary {
+  int demos = 0, frames = 0;
+};
+
+// Writes a copy of `demos` to `out` with obs/<view>_<name> of every listed cue added (or
+// replaced): each stored state is restored, the views rendered and the cues computed as
+// recording does (a pure function of the state, the demo's azimuth_offset_deg and the TCP
+// positions of the earlier states). data's `cues` attribute lists every cue the copy holds.
+// The copy is written to `<out>.partial` and renamed when complete; `demos` is only read.
+// Throws InputError if out names the input, a cue is unknown, or the file's states do not fit
+// this build's world.
+AddCuesSummary AddCuesToDemos(const AddCuesOptions& options);
 
 }  // namespace axisbench::eval

@@ -5,6 +5,8 @@
 // so an interrupted sweep loses nothing and every episode appears exactly once.
 
 #include <filesystem>
+#include <optional>
+#include <vector>
 #include <string>
 
 #include "axisbench/core/json.hpp"
@@ -25,6 +27,9 @@ struct EvalOptions {
   bool privileged = false;         // add privileged/* keys (overrides the sweep's setting)
   enum class Video { kNone, kFailures, kAll };
   Video video = Video::kNone;      // DIR/videos/episode_<index>.mp4: front | wrist | cues
+  // Cues sent (names among the sweep's cues, the task's and the built-in presets); nullopt:
+  // the sweep's list if it has one, else the task's.
+  std::optional<std::vector<std::string>> cues;
 };
 
 struct EvalSummary {

@@ -1,16 +1,19 @@
 #pragma once
 // What a policy sees at one control step: the task's front and wrist views rendered from the
-// world, their AxisGuide cues (optionally from a mis-calibrated camera), proprioception and
-// the cameras' exact K and T_cw; and the msgpack observation built from it (DESIGN.md).
+// world, each view's cues (cue_spec.hpp; computed from the camera with the episode's
+// calibration error), proprioception and the cameras' K and T_cw; and the msgpack observation
+// built from it (DESIGN.md). Depth is rendered only when a cue needs it.
 
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
 #include "axisbench/core/camera.hpp"
 #include "axisbench/core/image.hpp"
-#include "axisbench/cue/axis_cue.hpp"
+#include "axisbench/cue/cue.hpp"
 #include "axisbench/cue/perturb.hpp"
 #include "axisbench/policy/value.hpp"
 #include "axisbench/sim/world.hpp"
@@ -27,23 +30,25 @@ namespace axisbench::eval {
 struct ObservationConfig {
   bool front = true;
   bool wrist = true;
-  bool cues = true;
+  bool cues = true;        // compute and send the cues (false: none)
   bool cameras = true;     // <view>_intrinsics / <view>_extrinsics
   bool privileged = false;  // privileged/<object>_pos and _quat (for oracle servers)
   std::string image_key = "observation/image";
   std::string wrist_image_key = "observation/wrist_image";
-  std::string cue_suffix = "_axis_cue";  // appended to the image keys
   std::string state_key = "observation/state";
   std::string joint_key = "observation/joint_position";
-  cue::CueConfig cue;
+  // The cues, each sent as <image key>_<name> (e.g. observation/image_axis_cue, uint8 H x W x 3;
+  // observation/image_plucker, float32 H x W x 6); nullopt: the task's list.
+  std::optional<std::vector<cue::CueSpec>> cue_list;
 };
 
-// One view: the true camera (what the RGB used) and the one the cue used.
+// One view: the true camera (what the RGB and depth used) and the one the cues used.
 struct View {
   core::Camera camera;
   core::Camera cue_camera;
   core::Image rgb;
-  core::Image cue;
+  std::vector<float> depth;          // camera z, m, H x W; only when a cue needs it
+  std::vector<cue::CueOutput> cues;  // one per Observer::cues(), in that order
   bool cue_tcp_behind_camera = false;
 };
 
@@ -53,6 +58,7 @@ struct Frame {
   Eigen::Vector3d ee_ori = Eigen::Vector3d::Zero();  // TCP axis-angle, base frame, rad
   Eigen::Vector2d fingers = Eigen::Vector2d::Zero();  // finger joint positions, m
   Eigen::VectorXd joints;                            // arm joint positions, rad
+  double gripper_opening = 1.0;                      // 0 closed .. 1 fully open
 };
 
 class Observer {
@@ -62,12 +68,15 @@ class Observer {
   ~Observer();
 
   // Per episode: the front camera's azimuth offset from the task's (degrees) and the
-  // calibration error the cues are computed with (directions seeded by `seed`).
+  // calibration error the cues are computed with (directions seeded by `seed`). Clears the
+  // TCP history the trace cues read.
   void SetEpisode(double azimuth_offset_deg, const cue::Perturbation& perturbation,
                   uint64_t seed);
 
-  // Renders the views and draws the cues for the world's current state. The frame's buffers
-  // are reused by the next call.
+  // Renders the views and computes the cues for the world's current state, and appends the
+  // TCP position to the episode's history (call it once per control step). The frame's
+  // buffers are reused by the next call. A pure function of the world's state, the episode
+  // settings and the TCP positions of the earlier calls of the episode.
   const Frame& Observe(const sim::World& world, bool render = true);
 
   // The policy observation of `frame` (copies the images).
@@ -77,17 +86,27 @@ class Observer {
   render::RenderOutput RenderWithDepth(const sim::World& world, const core::Camera& camera);
 
   const ObservationConfig& config() const { return config_; }
+  const std::vector<cue::CueSpec>& cues() const { return cues_; }  // the cues computed
+  int CueIndex(const std::string& name) const;  // index into cues(), -1 if absent
   core::Camera FrontCamera() const;  // the true front camera of this episode
 
  private:
   const task::TaskSpec* task_;
   ObservationConfig config_;
+  std::vector<cue::CueSpec> cues_;
+  bool need_depth_ = false;
+  int history_length_ = 1;
+  std::vector<Eigen::Vector3d> tcp_history_;
   std::unique_ptr<render::Renderer> renderer_;
   double azimuth_offset_deg_ = 0.0;
   cue::Perturbation perturbation_;
   uint64_t perturbation_seed_ = 0;
   Frame frame_;
 };
+
+// The gripper's opening, 0 closed .. 1 fully open: the finger joints' positions over their
+// travel (the master finger and those that mimic it).
+double GripperOpening(const sim::World& world);
 
 // The intrinsics a camera spec describes.
 core::Intrinsics IntrinsicsOf(const task::CameraIntrinsicsSpec& spec);

@@ -2,6 +2,7 @@
 // `axisbench render`: one initial scene of a task written as PNG images.
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -12,10 +13,15 @@ struct RenderViewsOptions {
   uint64_t seed = 0;                // initial placement drawn from the task's spawn regions
   bool depth = false;               // also front_depth.png / wrist_depth.png (grey, near = light)
   bool segmentation = false;        // also front_seg.png / wrist_seg.png (one colour per body)
+  // Cues drawn (names among the task's cues and the built-in presets); nullopt: the task's.
+  std::optional<std::vector<std::string>> cues;
 };
 
-// Writes front.png, wrist.png, front_cue.png, wrist_cue.png, front_overlay.png (and the
-// optional depth and segmentation images) into `out_dir` (created), returns the paths written.
+// Writes front.png, wrist.png and <view>_<name>.png for each cue (view: front, wrist; plucker
+// as its ray directions in colour, cue::PluckerDirectionImage); without `cues` also
+// front_cue.png / wrist_cue.png (the first image cue) and front_overlay.png (AxisGuide drawn
+// on the front RGB); and the optional depth and segmentation images, into `out_dir`
+// (created). Returns the paths written.
 std::vector<std::filesystem::path> RenderTaskViews(const std::filesystem::path& task_path,
                                                    const std::filesystem::path& out_dir,
                                                    const RenderViewsOptions& options);

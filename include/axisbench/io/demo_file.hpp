@@ -10,6 +10,11 @@
 //       obs/<image>            (T, H, W, 3) uint8, RGB, row 0 at the top; one frame per chunk,
 //                              gzip-compressed
 //       obs/<array>            (T, ...) float64
+//       obs/<float32 array>    (T, ...) float32, one frame per chunk, shuffled and gzipped
+//                              (e.g. per-pixel camera rays, (T, H, W, 6))
+//     demo_<k> may carry further float64 attributes (DemoRecord::attributes, e.g.
+//     azimuth_offset_deg) and data further UTF-8 string attributes (SetDataAttribute, e.g.
+//     cues: the JSON list of the recorded cues' configurations).
 //
 // k counts from 0 in the order demos are added. `success` is stored as h5py stores a numpy
 // bool (an int8 enum FALSE = 0, TRUE = 1). num_samples is written last, so a demo group
@@ -34,6 +39,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -54,6 +60,13 @@ struct ArraySequence {
   int frames() const;
 };
 
+// T float32 arrays of one shape, (T, frame_shape...) float32, row-major.
+struct Float32Sequence {
+  std::vector<int> frame_shape;  // e.g. {H, W, 6}
+  std::vector<float> values;     // T * prod(frame_shape) values
+  int frames() const;
+};
+
 // One demonstration: T control steps.
 struct DemoRecord {
   std::vector<float> actions;    // (T, 7): [dx, dy, dz, droll, dpitch, dyaw, gripper] per step
@@ -63,6 +76,8 @@ struct DemoRecord {
   std::vector<uint8_t> dones;    // (T,): 1 at the last step
   std::map<std::string, ImageSequence> images;  // obs/<name>, e.g. "agentview_rgb"
   std::map<std::string, ArraySequence> arrays;  // obs/<name>, e.g. "ee_pos", "joint_states"
+  std::map<std::string, Float32Sequence> float32_arrays;  // obs/<name>, e.g. "agentview_plucker"
+  std::map<std::string, double> attributes;  // further float64 attributes of demo_<k>
   uint64_t seed = 0;                            // the episode's seed
   bool success = false;
 
@@ -93,6 +108,10 @@ class DemoWriter {
   // written then); Error if HDF5 fails to write (disk full, say), after which the writer
   // should be abandoned: the .partial keeps the demos before this one.
   int AddDemo(const DemoRecord& demo);
+
+  // Sets the UTF-8 string attribute `name` of data (not env_args or total), e.g. "cues".
+  // Throws InputError for a reserved or empty name.
+  void SetDataAttribute(const std::string& name, const std::string& value);
 
   // Closes the file and renames it to path() (replacing a file there). Further calls throw.
   void Close();
@@ -126,6 +145,8 @@ class DemoReader {
 
   const std::filesystem::path& path() const;
   const std::string& env_args() const;  // data/env_args
+  // A string attribute of data, or nullopt if absent (throws InputError if not a string).
+  std::optional<std::string> DataAttribute(const std::string& name) const;
   int64_t total() const;                // data/total
   int num_demos() const;                // demo_<k> groups, k = 0 .. num_demos() - 1
 
@@ -133,8 +154,10 @@ class DemoReader {
   // demo is incomplete (no num_samples: its writing was interrupted).
   DemoInfo Info(int k) const;
 
-  // actions, states, rewards, dones and attributes of demo_<k>; with `with_obs` also every
-  // obs/ dataset (uint8 (T, H, W, 3) ones into images, the others into arrays as float64).
+  // actions, states, rewards, dones and attributes of demo_<k> (float attributes other than
+  // those of DemoInfo into `attributes`); with `with_obs` also every obs/ dataset (uint8
+  // (T, H, W, 3) ones into images, float32 ones into float32_arrays, the others into arrays as
+  // float64).
   // Throws InputError naming the dataset for a missing key or a shape that disagrees with
   // num_samples.
   DemoRecord Read(int k, bool with_obs = false) const;

@@ -25,6 +25,7 @@ struct RenderBenchOptions {
   int warmup_observations = 20;  // rendered before timing starts
   int observations = 200;        // per timed repeat; the stream is cycled if shorter
   int repeats = 5;               // the figure reported is the median over repeats
+  bool depth = false;            // also render and read back each view's depth
 };
 
 struct RenderBenchResult {
@@ -41,7 +42,7 @@ struct RenderBenchResult {
 using ObservationCallback =
     std::function<void(const BenchObservation& observation, std::span<const RenderOutput> views)>;
 
-// Renders `stream` (cycled) with `renderer`, RGB only, through RenderViews. Throws InputError
+// Renders `stream` (cycled) with `renderer`, RGB (and depth if asked), through RenderViews. Throws InputError
 // if the stream is empty, its observations have differing numbers of cameras, or an option is
 // not positive (warm-up may be 0).
 RenderBenchResult BenchRenderViews(Renderer& renderer, std::span<const BenchObservation> stream,

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "axisbench/core/json.hpp"
+#include "axisbench/cue/cue_spec.hpp"
 #include "axisbench/sim/world.hpp"
 
 namespace axisbench::task {
@@ -144,6 +145,9 @@ struct TaskSpec {
   int max_steps = 200;         // control steps per episode
   SuccessSpec success;
   ExpertSpec expert;
+  // The cues recorded and sent by default, and the definitions `--cues NAME` finds first
+  // (cue_spec.hpp); JSON key `cues`, default [axis_cue].
+  std::vector<cue::CueSpec> cues = cue::DefaultCues();
   std::filesystem::path source;  // the file it was loaded from (empty if built in code)
 
   // Index of the object named `name`, or -1.

@@ -1,0 +1,39 @@
+#pragma once
+// One cue of one view computed from plain inputs: the camera the view exports (K, T_cw, with
+// the episode's calibration error already applied), the TCP pose and gripper opening, and
+// where the cue type needs them the view's RGB, its depth and the TCP's recent positions.
+// A pure function of these inputs: the same inputs give the same bytes.
+
+#include <span>
+#include <vector>
+
+#include "axisbench/core/camera.hpp"
+#include "axisbench/core/image.hpp"
+#include "axisbench/core/se3.hpp"
+#include "axisbench/cue/cue_spec.hpp"
+
+namespace axisbench::cue {
+
+struct CueInputs {
+  core::Camera camera;                          // the cue's camera (perturbed if asked)
+  core::Pose X_W_tcp = core::Pose::Identity();  // TCP pose in the base frame
+  double gripper_opening = 1.0;                 // 0 closed .. 1 fully open
+  const core::Image* rgb = nullptr;             // the view's RGB (overlay cues)
+  // The view's metric depth (camera z, m), H x W row-major, render::kBackgroundDepth (0) where
+  // nothing is drawn (reticle). Rendered with the true camera, like the RGB.
+  std::span<const float> depth;
+  // TCP positions (base frame, m) of the recent control steps, oldest first, the current step
+  // last (trace; at least one).
+  std::span<const Eigen::Vector3d> tcp_history;
+};
+
+struct CueOutput {
+  core::Image image;          // image cues: H x W x 3 uint8
+  std::vector<float> values;  // plucker: H x W x 6 float32, row-major
+};
+
+// Computes `spec` into `out` (buffers reused). Throws InputError if an input the type needs is
+// missing or of the wrong size, or the spec's parameters are invalid.
+void ComputeCue(const CueSpec& spec, const CueInputs& inputs, CueOutput* out);
+
+}  // namespace axisbench::cue

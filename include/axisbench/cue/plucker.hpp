@@ -1,0 +1,23 @@
+#pragma once
+// Per-pixel camera rays in Plücker coordinates (camera conditioning in the spirit of "Know
+// Your Camera"): for pixel (u, v) (pixel-centre convention of core/camera.hpp), the unit ray
+// direction through the pixel centre d = R_WC K^-1 [u, v, 1]^T / |K^-1 [u, v, 1]^T| and its
+// moment m = c x d about the base origin, c the camera centre; both in the world (robot base)
+// frame. Layout: H x W x 6 float32, row-major, [dx, dy, dz, mx, my, mz] per pixel.
+
+#include <vector>
+
+#include "axisbench/core/camera.hpp"
+#include "axisbench/core/image.hpp"
+
+namespace axisbench::cue {
+
+// Fills `out` with H * W * 6 values (resized).
+void ComputePluckerRays(const core::Camera& camera, std::vector<float>* out);
+
+// A false-colour picture of the directions for inspection: channel k = (d_k + 1) / 2 * 255
+// (x red, y green, z blue). Throws InputError if `rays` is not width * height * 6 values.
+void PluckerDirectionImage(const std::vector<float>& rays, int width, int height,
+                           core::Image* out);
+
+}  // namespace axisbench::cue

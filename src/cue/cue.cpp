@@ -1,0 +1,36 @@
+#include "axisbench/cue/cue.hpp"
+
+#include "axisbench/core/error.hpp"
+#include "axisbench/cue/axis_cue.hpp"
+#include "axisbench/cue/plucker.hpp"
+#include "axisbench/cue/reticle.hpp"
+#include "axisbench/cue/trace.hpp"
+
+namespace axisbench::cue {
+
+void ComputeCue(const CueSpec& spec, const CueInputs& in, CueOutput* out) {
+  AXB_CHECK(out != nullptr, "ComputeCue needs an output");
+  switch (spec.type) {
+    case CueType::kAxis: {
+      const CueGeometry g = ComputeCueGeometry(in.camera, in.X_W_tcp.translation(), spec.axis);
+      DrawCue(g, spec.axis, in.rgb, &out->image);
+      return;
+    }
+    case CueType::kReticle: {
+      if (in.depth.empty()) throw InputError("cue '" + spec.name + "': needs the view's depth");
+      const ReticleGeometry g = ComputeReticleGeometry(in.camera, in.X_W_tcp, in.depth,
+                                                       in.gripper_opening, spec.reticle);
+      DrawReticle(g, spec.reticle, &out->image);
+      return;
+    }
+    case CueType::kTrace:
+      DrawTrace(in.camera, in.tcp_history, spec.trace, &out->image);
+      return;
+    case CueType::kPlucker:
+      ComputePluckerRays(in.camera, &out->values);
+      return;
+  }
+  throw InternalError("ComputeCue: unknown cue type");
+}
+
+}  // namespace axisbench::cue

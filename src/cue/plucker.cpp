@@ -1,0 +1,48 @@
+#include "axisbench/cue/plucker.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "axisbench/core/error.hpp"
+
+namespace axisbench::cue {
+
+void ComputePluckerRays(const core::Camera& camera, std::vector<float>* out) {
+  AXB_CHECK(out != nullptr, "ComputePluckerRays needs an output");
+  const core::Intrinsics& k = camera.intrinsics;
+  const int w = k.width, h = k.height;
+  out->resize(static_cast<size_t>(w) * h * 6);
+  const Eigen::Matrix3d R_WC = camera.X_WC.linear();
+  const Eigen::Vector3d c_W = camera.X_WC.translation();
+  float* p = out->data();
+  for (int v = 0; v < h; ++v) {
+    const double y = (v - k.cy) / k.fy;
+    for (int u = 0; u < w; ++u, p += 6) {
+      const Eigen::Vector3d d_W = (R_WC * Eigen::Vector3d((u - k.cx) / k.fx, y, 1.0)).normalized();
+      const Eigen::Vector3d m_W = c_W.cross(d_W);
+      for (int i = 0; i < 3; ++i) {
+        p[i] = static_cast<float>(d_W[i]);
+        p[3 + i] = static_cast<float>(m_W[i]);
+      }
+    }
+  }
+}
+
+void PluckerDirectionImage(const std::vector<float>& rays, int width, int height,
+                           core::Image* out) {
+  AXB_CHECK(out != nullptr, "PluckerDirectionImage needs an output");
+  if (width < 0 || height < 0 || rays.size() != static_cast<size_t>(width) * height * 6) {
+    throw InputError("plucker image: " + std::to_string(rays.size()) + " values, expected " +
+                     std::to_string(width) + " x " + std::to_string(height) + " x 6");
+  }
+  out->Resize(width, height);
+  const size_t n = static_cast<size_t>(width) * height;
+  for (size_t i = 0; i < n; ++i) {
+    for (int c = 0; c < 3; ++c) {
+      const double d = std::clamp(static_cast<double>(rays[6 * i + c]), -1.0, 1.0);
+      out->data[3 * i + c] = static_cast<uint8_t>(std::lround((d + 1.0) * 127.5));
+    }
+  }
+}
+
+}  // namespace axisbench::cue
