@@ -18,6 +18,7 @@ port the system chose for --port 0); logs go to stderr.
 import argparse
 import asyncio
 import importlib
+import json
 import logging
 import math
 import pathlib
@@ -312,12 +313,25 @@ def use_fast_unmask() -> bool:
 
 
 
+def describe_observation(obs: dict) -> dict:
+    """{key: {"dtype", "shape"}} of an observation's arrays, {key: {"type"}} for the rest."""
+    out = {}
+    for key, value in sorted(obs.items(), key=lambda kv: str(kv[0])):
+        key = key.decode() if isinstance(key, bytes) else str(key)
+        if isinstance(value, np.ndarray):
+            out[key] = {"dtype": value.dtype.str, "shape": list(value.shape)}
+        else:
+            out[key] = {"type": type(value).__name__}
+    return out
+
+
 class PolicyServer:
-    def __init__(self, policy: BasePolicy, faults: Faults, max_size: int):
+    def __init__(self, policy: BasePolicy, faults: Faults, max_size: int, record_keys=None):
         self.policy = policy
         self.faults = faults
         self.max_size = max_size
         self.requests = 0  # requests received, all connections together
+        self.record_keys = record_keys  # path: the first observation's keys are written there
 
     async def handler(self, websocket):
         logger.info("connection from %s", websocket.remote_address)
@@ -336,6 +350,10 @@ class PolicyServer:
                 unpacked = time.monotonic()
                 if not isinstance(obs, dict):
                     raise ValueError(f"expected a map, got {type(obs).__name__}")
+                if self.record_keys is not None and index == 0:
+                    tmp = pathlib.Path(str(self.record_keys) + ".tmp")
+                    tmp.write_text(json.dumps(describe_observation(obs), indent=1))
+                    tmp.replace(self.record_keys)
                 reply = self.policy.infer(obs)
                 inferred = time.monotonic()
                 reply = await self.apply_fault(fault, reply, websocket)
@@ -386,7 +404,7 @@ async def serve(args):
     if not args.no_fast_unmask and use_fast_unmask():
         logger.info("unmasking frames with numpy (websockets has no C speedups)")
     policy = POLICIES[args.policy](args)
-    server = PolicyServer(policy, Faults(args), args.max_size_mb << 20)
+    server = PolicyServer(policy, Faults(args), args.max_size_mb << 20, args.record_keys)
     loop = asyncio.get_running_loop()
     stop = loop.create_future()
     for sig in (signal.SIGTERM, signal.SIGINT):
@@ -443,6 +461,8 @@ Every reply carries "request_index", the request's number.""")
                    help="testing aid: the fault hits M requests (0: all from then on)")
     p.add_argument("--fault-delay", type=float, default=1.0, help="testing aid: delay, seconds")
     p.add_argument("-v", "--verbose", action="store_true", help="log each connection")
+    p.add_argument("--record-keys", default=None, metavar="FILE",
+                   help="write the first observation's keys with dtype and shape as JSON")
     args = p.parse_args(argv)
     if args.chunk is not None and args.chunk < 1:
         p.error("--chunk must be at least 1")

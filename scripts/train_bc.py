@@ -207,6 +207,8 @@ def parse_args(argv=None):
     channels = [int(c) for c in args.channels.split(",")]
     if len(channels) != 4 or min(channels) < 1:
         p.error("--channels: four positive integers")
+    if not os.path.exists(args.demos):
+        p.error(f"{args.demos}: no such file")
     names = [c for c in args.cues.split(",") if c]
     if args.cue and "axis_cue" not in names:
         names.insert(0, "axis_cue")

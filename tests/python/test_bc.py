@@ -58,7 +58,8 @@ def test_checkpoint_holds_config_stats_and_reloads_to_identical_outputs(trained)
     _, ckpt = trained
     predictor = bc_model.Predictor(ckpt)
     config = predictor.config
-    assert config["views"] == ["front", "wrist"] and config["cue"] is True
+    assert config["views"] == ["front", "wrist"]
+    assert config["cues"] == [{"name": "axis_cue", "kind": "image"}]
     assert config["image_size"] == IMAGE_SIZE and config["chunk"] == 2
     # Only the first convolution widens: 6 input channels per view.
     assert predictor.model.encoders[0].conv[0].in_channels == 6
@@ -90,7 +91,8 @@ def test_observation_preprocessing_matches_training(trained):
                                                  obs["gripper_states"][0]]).astype(np.float32),
         }
     probe = predictor.checkpoint["probe"]  # sample 0 of the training set is demo_0's step 0
-    views, state = bc_model.observation_inputs(message, predictor.config)
+    views, rays, state = bc_model.observation_inputs(message, predictor.config)
+    assert rays == [None, None]
     for got, want in zip(views, probe["views"]):
         assert np.array_equal(got[0], want[0])
     np.testing.assert_allclose(state[0], probe["state"][0], atol=1e-6)  # float32 on the wire
@@ -103,33 +105,148 @@ def test_axis_angle_sign_flip_gives_the_same_state():
     np.testing.assert_allclose(a, b, atol=1e-12)
 
 
-def test_served_checkpoint_runs_an_evaluation_episode(trained, tmp_path):
-    _, ckpt = trained
-    sweep = tmp_path / "one_cell.json"
-    sweep.write_text(json.dumps({
+def one_cell_sweep(path, max_steps=MAX_STEPS):
+    path.write_text(json.dumps({
         "name": "bc_test", "grid": {"object": "bowl", "center": [0.5, 0.2], "extent": [0.0, 0.0],
                                     "nx": 1, "ny": 1},
-        "repeats": 1, "seed": 0, "max_steps": MAX_STEPS, "replan_steps": 1,
+        "repeats": 1, "seed": 0, "max_steps": max_steps, "replan_steps": 1,
         "observation": {"cameras": False}}))
+    return path
+
+
+def serve_and_eval(server_args, eval_args, out, task=TASK, max_steps=MAX_STEPS):
+    """Starts serve_policy.py with server_args, runs one single-episode eval against it with
+    eval_args; -> (episode records, server stderr)."""
+    sweep = one_cell_sweep(out.parent / (out.name + "_sweep.json"), max_steps)
     server = subprocess.Popen(
-        [PY, str(SCRIPTS / "serve_policy.py"), "--policy", "bc", "--checkpoint", str(ckpt),
-         "--port", "0"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        [PY, str(SCRIPTS / "serve_policy.py"), *map(str, server_args), "--port", "0"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         ready, _, _ = select.select([server.stdout], [], [], STARTUP_TIMEOUT_S)
         assert ready, "serve_policy.py did not start"
         line = server.stdout.readline()
         assert line.startswith("serve_policy: listening on ws://"), line
         url = line.split()[-1]
-        out = tmp_path / "run"
-        run([BINARY, "eval", "--task", TASK, "--sweep", sweep, "--policy", url, "--out", out,
-             "--workers", 1, "--quiet"], timeout=EVAL_TIMEOUT_S)
+        proc = subprocess.run(
+            [str(c) for c in [BINARY, "eval", "--task", task, "--sweep", sweep, "--policy", url,
+                              "--out", out, "--workers", 1, "--quiet", *eval_args]],
+            capture_output=True, text=True, timeout=EVAL_TIMEOUT_S)
+        assert proc.returncode in (0, 1), proc.stderr
     finally:
         server.terminate()
         _, stderr = server.communicate(timeout=30)
     records = [json.loads(line) for line in (out / "episodes.jsonl").read_text().splitlines()
                if line.strip()]
+    return records, stderr
+
+
+def test_served_checkpoint_runs_an_evaluation_episode(trained, tmp_path):
+    _, ckpt = trained
+    records, stderr = serve_and_eval(["--policy", "bc", "--checkpoint", ckpt], [],
+                                     tmp_path / "run")
     assert len(records) == 1
     rec = records[0]
     assert rec["error"] is None, rec["error"]
     assert rec["success"] or rec["steps"] == MAX_STEPS
     assert "bc:" in stderr and "queries, inference" in stderr  # the server's timing line
+
+
+# ------------------------------------------------------------------------------------------
+# cues beyond AxisGuide: recorded, trained on, sent and checked
+
+CUE_IMAGE = 48  # px of the small-image task's views
+
+
+@pytest.fixture(scope="module")
+def small_task(tmp_path_factory):
+    """pick_up_bowl with CUE_IMAGE² views (the plucker arrays of 256² views are large)."""
+    task = json.loads(TASK.read_text())
+    for view in ("front", "wrist"):
+        task["cameras"][view]["width"] = task["cameras"][view]["height"] = CUE_IMAGE
+    path = tmp_path_factory.mktemp("cue_task") / "small_bowl.json"
+    path.write_text(json.dumps(task))
+    return path
+
+
+@pytest.fixture(scope="module")
+def trained_with_cues(tmp_path_factory, small_task):
+    """A checkpoint trained on the front view with the plucker rays and the reticle."""
+    tmp = tmp_path_factory.mktemp("bc_cues")
+    demos = tmp / "demos.hdf5"
+    run([BINARY, "demo", "--task", small_task, "--episodes", 2, "--seed", 4, "--workers", 1,
+         "--cues", "axis_cue,plucker,reticle", "--out", demos])
+    ckpt = tmp / "policy.pt"
+    proc = run([PY, SCRIPTS / "train_bc.py", demos, "--out", ckpt, "--views", "front",
+                "--cues", "plucker,reticle", "--epochs", 1, "--image-size", 16,
+                "--batch-size", 16, "--seed", 1])
+    assert "+ cues plucker,reticle" in proc.stdout
+    return demos, ckpt
+
+
+def test_cue_channels_stack_per_view_and_overlays_replace_the_rgb():
+    base = {"views": ["front"], "image_size": 8}
+    assert bc_model.view_channels({**base, "cues": []}) == 3
+    assert bc_model.view_channels({**base, "cue": True}) == 6  # the first checkpoint format
+    assert bc_model.view_channels({**base, "cues": [{"name": "plucker", "kind": "rays"},
+                                                    {"name": "trace", "kind": "image"}]}) == 12
+    overlay = {**base, "cues": [{"name": "axis_overlay", "kind": "overlay"}]}
+    assert bc_model.view_channels(overlay) == 3
+    rgb = np.zeros((8, 8, 3), np.uint8)
+    drawn = np.full((8, 8, 3), 200, np.uint8)
+    images, rays = bc_model.stack_view(rgb, {"axis_overlay": drawn}, overlay)
+    assert rays is None and np.array_equal(images, drawn)  # the overlay instead of the RGB
+    with pytest.raises(ValueError, match="at most one overlay"):
+        bc_model.check_cues([{"name": "a", "kind": "overlay"}, {"name": "b", "kind": "overlay"}])
+    assert bc_model.cue_kind({"type": "axis", "inject": "overlay"}) == "overlay"
+    assert bc_model.cue_kind({"type": "plucker"}) == "rays"
+    assert bc_model.cue_kind({"type": "reticle"}) == "image"
+
+
+def test_checkpoint_records_its_cues_and_reloads_exactly(trained_with_cues):
+    _, ckpt = trained_with_cues
+    predictor = bc_model.Predictor(ckpt)
+    assert predictor.config["cues"] == [{"name": "plucker", "kind": "rays"},
+                                        {"name": "reticle", "kind": "image"}]
+    assert predictor.model.encoders[0].conv[0].in_channels == 3 + 6 + 3
+    probe = predictor.checkpoint["probe"]
+    assert probe["rays"][0].dtype == np.float32 and probe["rays"][0].shape[-1] == 6
+    again = predictor.predict(probe["views"], probe["state"], probe["rays"])
+    assert np.array_equal(again, probe["actions"])
+
+
+def test_training_on_a_cue_the_file_lacks_names_it(trained_with_cues, tmp_path):
+    demos, _ = trained_with_cues
+    proc = subprocess.run([PY, str(SCRIPTS / "train_bc.py"), str(demos), "--out",
+                           str(tmp_path / "x.pt"), "--cues", "trace"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode != 0
+    assert "cue 'trace' is not recorded" in proc.stderr
+
+
+def test_eval_with_cues_delivers_them_to_the_reference_server(small_task, tmp_path):
+    keys_file = tmp_path / "keys.json"
+    records, _ = serve_and_eval(["--policy", "zero", "--record-keys", keys_file],
+                                ["--cues", "plucker,reticle"], tmp_path / "run", task=small_task,
+                                max_steps=2)
+    assert records[0]["error"] is None, records[0]["error"]
+    keys = json.loads(keys_file.read_text())
+    for image_key in ("observation/image", "observation/wrist_image"):
+        assert keys[image_key + "_plucker"] == {"dtype": "<f4", "shape": [CUE_IMAGE, CUE_IMAGE, 6]}
+        assert keys[image_key + "_reticle"] == {"dtype": "|u1", "shape": [CUE_IMAGE, CUE_IMAGE, 3]}
+        assert image_key + "_axis_cue" not in keys  # only the cues asked for
+    assert keys["observation/image"] == {"dtype": "|u1", "shape": [CUE_IMAGE, CUE_IMAGE, 3]}
+
+
+def test_served_cue_policy_runs_with_its_cues_and_names_a_missing_one(trained_with_cues,
+                                                                     small_task, tmp_path):
+    _, ckpt = trained_with_cues
+    records, _ = serve_and_eval(["--policy", "bc", "--checkpoint", ckpt],
+                                ["--cues", "plucker,reticle"], tmp_path / "with", task=small_task,
+                                max_steps=3)
+    assert records[0]["error"] is None, records[0]["error"]
+    # Without the cues (the task's default: axis_cue only) the server names the missing key.
+    records, _ = serve_and_eval(["--policy", "bc", "--checkpoint", ckpt], [],
+                                tmp_path / "without", task=small_task, max_steps=3)
+    error = records[0]["error"]
+    assert error is not None
+    assert "observation/image_plucker" in error and "which the observation lacks" in error
