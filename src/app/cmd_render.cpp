@@ -21,6 +21,9 @@ void RegisterRender(CLI::App& app) {
   cmd->add_option("--seed", opts->seed, "seed of the initial placement");
   cmd->add_flag("--depth", opts->depth, "also write depth images");
   cmd->add_flag("--segmentation", opts->segmentation, "also write segmentation images");
+  cmd->add_option("--expert-steps", opts->expert_steps,
+                  "run the scripted expert this many control steps first (0: initial scene)")
+      ->check(CLI::NonNegativeNumber);
   auto cues = std::make_shared<std::string>();
   cmd->add_option("--cues", *cues,
                   "cues to draw, NAME[,NAME...] (the task's cues and the presets): "

@@ -6,6 +6,8 @@
 #include "axisbench/core/rng.hpp"
 #include "axisbench/cue/plucker.hpp"
 #include "axisbench/cue/png.hpp"
+#include "axisbench/core/error.hpp"
+#include "axisbench/eval/episode.hpp"
 #include "axisbench/eval/observer.hpp"
 #include "axisbench/render/renderer.hpp"
 #include "axisbench/task/placement.hpp"
@@ -52,11 +54,20 @@ std::vector<std::filesystem::path> RenderTaskViews(const std::filesystem::path& 
                                                    const RenderViewsOptions& options) {
   const task::TaskSpec task = task::LoadTask(task_path);
   core::Rng rng = core::Rng::ForEpisode(options.seed, 0);
-  const sim::World world(task::MakeWorldSpec(task, task::SampleInitialPlacement(task, rng)));
+  sim::World world(task::MakeWorldSpec(task, task::SampleInitialPlacement(task, rng)));
+  if (options.expert_steps < 0) throw InputError("--expert-steps must be >= 0");
   ObservationConfig config;
   config.cue_list = options.cues ? cue::SelectCues(*options.cues, task.cues) : task.cues;
   Observer observer(task, world, config);
   observer.SetEpisode(options.azimuth_offset_deg, {}, options.seed);
+  if (options.expert_steps > 0) {
+    ExpertPolicy expert(task, world, options.seed);
+    EpisodeOptions eo;
+    eo.max_steps = options.expert_steps;
+    eo.build_observation = false;
+    eo.stop_at_success = false;
+    RunEpisode(world, observer, expert, task, eo);
+  }
   const Frame& f = observer.Observe(world);
 
   std::filesystem::create_directories(out_dir);

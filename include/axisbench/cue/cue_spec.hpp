@@ -36,7 +36,7 @@ struct ReticleConfig {
   double max_range_m = 1.5;          // the ray is followed this far from the TCP, m
   double step_m = 0.005;             // march step along the ray, m (then refined by bisection)
   double depth_tolerance_m = 0.003;  // a ray point this close in front of the scene counts as on it
-  int thickness_px = 1;              // line thickness, pixels (>= 1)
+  int thickness_px = 2;              // line thickness, pixels (>= 1)
   double crosshair_px = 6.0;         // half-length of each crosshair stroke, pixels
   Rgb open_rgb = {0, 255, 0};        // colour with the gripper fully open
   Rgb closed_rgb = {255, 0, 0};      // fully closed (linear in between)

@@ -15,6 +15,9 @@ struct RenderViewsOptions {
   bool segmentation = false;        // also front_seg.png / wrist_seg.png (one colour per body)
   // Cues drawn (names among the task's cues and the built-in presets); nullopt: the task's.
   std::optional<std::vector<std::string>> cues;
+  // Control steps the scripted expert runs before the picture (observed every step, so the
+  // trace shows its last steps and the gripper has moved); 0: the initial scene.
+  int expert_steps = 0;
 };
 
 // Writes front.png, wrist.png and <view>_<name>.png for each cue (view: front, wrist; plucker
