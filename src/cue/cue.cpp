@@ -18,8 +18,8 @@ void ComputeCue(const CueSpec& spec, const CueInputs& in, CueOutput* out) {
     }
     case CueType::kReticle: {
       if (in.depth.empty()) throw InputError("cue '" + spec.name + "': needs the view's depth");
-      const ReticleGeometry g = ComputeReticleGeometry(in.camera, in.X_W_tcp, in.depth,
-                                                       in.gripper_opening, spec.reticle);
+      const ReticleGeometry g =
+          ComputeReticleGeometry(in.camera, in.X_W_tcp, in.depth, in.gripper_opening, spec.reticle);
       DrawReticle(g, spec.reticle, &out->image);
       return;
     }

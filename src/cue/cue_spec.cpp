@@ -124,7 +124,8 @@ void ValidateCueSpec(const CueSpec& s, const std::string& where) {
   }
   for (const char* reserved : kReservedNames) {
     if (s.name == reserved) {
-      throw InputError(where + ": cue name '" + s.name + "' is reserved (rgb, intrinsics, extrinsics)");
+      throw InputError(where + ": cue name '" + s.name +
+                       "' is reserved (rgb, intrinsics, extrinsics)");
     }
   }
   switch (s.type) {
@@ -184,7 +185,8 @@ CueSpec ParseCueSpec(const JsonPath& j) {
   s.name = j["name"].String();
   if (!ValidName(s.name)) j["name"].Fail("'" + s.name + "' must be non-empty [a-z0-9_]");
   for (const char* reserved : kReservedNames) {
-    if (s.name == reserved) j["name"].Fail("'" + s.name + "' is reserved (rgb, intrinsics, extrinsics)");
+    if (s.name == reserved)
+      j["name"].Fail("'" + s.name + "' is reserved (rgb, intrinsics, extrinsics)");
   }
   const std::string type = j["type"].String();
   bool found = false;
@@ -357,8 +359,8 @@ std::vector<std::string> SplitCueNames(const std::string& list, const std::strin
   size_t start = 0;
   while (true) {
     const size_t comma = list.find(',', start);
-    const std::string item = list.substr(start, comma == std::string::npos ? std::string::npos
-                                                                            : comma - start);
+    const std::string item =
+        list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     if (item.empty()) throw InputError(option + ": empty cue name in '" + list + "'");
     out.push_back(item);
     if (comma == std::string::npos) break;

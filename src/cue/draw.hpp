@@ -8,7 +8,7 @@
 
 namespace axisbench::cue::draw {
 
-inline constexpr int kShift = 4;  // fractional bits of the end points handed to OpenCV
+inline constexpr int kShift = 4;     // fractional bits of the end points handed to OpenCV
 inline constexpr int kLineType = 8;  // cv::LINE_8
 
 // p in OpenCV's fixed-point pixel coordinates.

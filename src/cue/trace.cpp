@@ -40,9 +40,8 @@ void DrawTrace(const core::Camera& camera, std::span<const Eigen::Vector3d> tcp_
   // Brightness of point i (0 oldest): the newest of N is 1, the oldest possible min_brightness.
   auto colour = [&](int i) {
     const int age = n - 1 - i;
-    const double b = config.length > 1
-                         ? 1.0 - (1.0 - config.min_brightness) * age / (config.length - 1)
-                         : 1.0;
+    const double b =
+        config.length > 1 ? 1.0 - (1.0 - config.min_brightness) * age / (config.length - 1) : 1.0;
     return cv::Scalar(std::round(config.rgb[0] * b), std::round(config.rgb[1] * b),
                       std::round(config.rgb[2] * b));
   };

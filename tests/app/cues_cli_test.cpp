@@ -37,10 +37,10 @@ TEST(CuesCliTest, BadCueOptionsExitTwoNamingTheValue) {
   ExpectOneLineInputError(RunProcess({AXISBENCH_BINARY, "render", "--task", kTask, "--cues",
                                       "plucker,,trace", "--out", out.string()}),
                           "--cues: empty cue name");
-  ExpectOneLineInputError(RunProcess({AXISBENCH_BINARY, "cues", "--demos",
-                                      (out / "missing.hdf5").string(), "--cues", "plucker",
-                                      "--out", (out / "o.hdf5").string()}),
-                          "missing.hdf5");
+  ExpectOneLineInputError(
+      RunProcess({AXISBENCH_BINARY, "cues", "--demos", (out / "missing.hdf5").string(), "--cues",
+                  "plucker", "--out", (out / "o.hdf5").string()}),
+      "missing.hdf5");
   // A task file whose cue list is wrong names the key.
   std::ifstream in(kTask);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -121,16 +121,14 @@ TEST(CueSpecTest, ParsesCustomCuesAndNamesTheBadKey) {
     return MessageOf([&] { ParseCueList(core::JsonPath(j, "t.json", "cues")); });
   };
   EXPECT_NE(error(R"(["nope"])").find("unknown built-in cue 'nope'"), std::string::npos);
-  EXPECT_NE(error(R"([{"name": "a", "type": "laser"}])").find("cues[0].type"),
-            std::string::npos);
+  EXPECT_NE(error(R"([{"name": "a", "type": "laser"}])").find("cues[0].type"), std::string::npos);
   EXPECT_NE(error(R"([{"name": "a", "type": "trace", "lenght": 3}])").find("lenght"),
             std::string::npos);
   EXPECT_NE(error(R"([{"name": "a", "type": "trace", "length": 0}])").find("cues[0].length"),
             std::string::npos);
   EXPECT_NE(error(R"([{"name": "A/b", "type": "plucker"}])").find("cues[0].name"),
             std::string::npos);
-  EXPECT_NE(error(R"(["trace", "trace"])").find("duplicate cue name 'trace'"),
-            std::string::npos);
+  EXPECT_NE(error(R"(["trace", "trace"])").find("duplicate cue name 'trace'"), std::string::npos);
   EXPECT_NE(error(R"([{"name": "r", "type": "reticle", "open_rgb": [0, 300, 0]}])")
                 .find("cues[0].open_rgb[1]"),
             std::string::npos);
@@ -145,11 +143,9 @@ TEST(CueSpecTest, SelectPrefersTheDefinedListThenPresets) {
   EXPECT_EQ(picked[1], Preset("plucker"));
   EXPECT_NE(MessageOf([] { SelectCues({"laser"}, {}); }).find("unknown cue 'laser'"),
             std::string::npos);
-  EXPECT_NE(MessageOf([] { SelectCues({"trace", "trace"}, {}); }).find("twice"),
-            std::string::npos);
+  EXPECT_NE(MessageOf([] { SelectCues({"trace", "trace"}, {}); }).find("twice"), std::string::npos);
   EXPECT_EQ(SplitCueNames("a,b_c", "--cues"), (std::vector<std::string>{"a", "b_c"}));
-  EXPECT_NE(MessageOf([] { SplitCueNames("a,,b", "--cues"); }).find("--cues"),
-            std::string::npos);
+  EXPECT_NE(MessageOf([] { SplitCueNames("a,,b", "--cues"); }).find("--cues"), std::string::npos);
 }
 
 }  // namespace

@@ -18,12 +18,15 @@ TEST(PluckerTest, RaysMatchInverseIntrinsicsAndExtrinsicsAtSampledPixels) {
   core::Rng rng(7);
   for (int trial = 0; trial < 5; ++trial) {
     core::Camera cam;
-    cam.intrinsics = {.fx = rng.Uniform(150, 300), .fy = rng.Uniform(150, 300),
-                      .cx = rng.Uniform(40, 90), .cy = rng.Uniform(30, 70), .width = 128,
+    cam.intrinsics = {.fx = rng.Uniform(150, 300),
+                      .fy = rng.Uniform(150, 300),
+                      .cx = rng.Uniform(40, 90),
+                      .cy = rng.Uniform(30, 70),
+                      .width = 128,
                       .height = 96};
-    cam.X_WC = core::OrbitCamera({rng.Uniform(0.3, 0.7), rng.Uniform(-0.2, 0.2), 0.0},
-                                 rng.Uniform(0.5, 2.0), rng.Uniform(-180, 180),
-                                 rng.Uniform(10, 80));
+    cam.X_WC =
+        core::OrbitCamera({rng.Uniform(0.3, 0.7), rng.Uniform(-0.2, 0.2), 0.0},
+                          rng.Uniform(0.5, 2.0), rng.Uniform(-180, 180), rng.Uniform(10, 80));
     std::vector<float> rays;
     ComputePluckerRays(cam, &rays);
     ASSERT_EQ(rays.size(), 128u * 96u * 6u);

@@ -10,10 +10,10 @@
 namespace axisbench::cue {
 namespace {
 
-constexpr double kStartTolPx = 1.0;   // drawn line start vs the TCP's projection, pixels
-constexpr double kDepthTolM = 0.004;  // end point's camera z vs the depth image there, m
-constexpr double kHeightTolM = 0.004; // end point's height vs the surface it met, m
-constexpr int kSize = 160;            // image side, pixels
+constexpr double kStartTolPx = 1.0;    // drawn line start vs the TCP's projection, pixels
+constexpr double kDepthTolM = 0.004;   // end point's camera z vs the depth image there, m
+constexpr double kHeightTolM = 0.004;  // end point's height vs the surface it met, m
+constexpr int kSize = 160;             // image side, pixels
 
 // A scene of planes seen by `cam`: the table z = 0 and a box top z = box_z over |x - 0.5|,
 // |y| < 0.05 (if box_z > 0). Depth is camera z of the first surface along each pixel's ray.
@@ -90,10 +90,9 @@ TEST(ReticleTest, LineStartsAtTcpAndEndsOnTheFirstSurfaceTheDepthShows) {
       return false;
     };
     EXPECT_TRUE(lit_near(g.start_px));
-    for (const Eigen::Vector2d& arm : {Eigen::Vector2d(config.crosshair_px, 0),
-                                       Eigen::Vector2d(-config.crosshair_px, 0),
-                                       Eigen::Vector2d(0, config.crosshair_px),
-                                       Eigen::Vector2d(0, -config.crosshair_px)}) {
+    for (const Eigen::Vector2d& arm :
+         {Eigen::Vector2d(config.crosshair_px, 0), Eigen::Vector2d(-config.crosshair_px, 0),
+          Eigen::Vector2d(0, config.crosshair_px), Eigen::Vector2d(0, -config.crosshair_px)}) {
       EXPECT_TRUE(lit_near(g.end_px + arm));
     }
   }
@@ -127,9 +126,9 @@ TEST(ReticleTest, NoSurfaceInRangeMeansNoCrosshair) {
       ComputeReticleGeometry(cam, TcpPointingDown({0.5, 0.0, 0.3}), depth, 1.0, config);
   EXPECT_FALSE(g.hit);
   EXPECT_NEAR(g.range_m, 0.2, 1e-12);
-  EXPECT_THROW(ComputeReticleGeometry(cam, core::Pose::Identity(), std::vector<float>(3), 1.0,
-                                      config),
-               InputError);
+  EXPECT_THROW(
+      ComputeReticleGeometry(cam, core::Pose::Identity(), std::vector<float>(3), 1.0, config),
+      InputError);
 }
 
 }  // namespace

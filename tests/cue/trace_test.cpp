@@ -58,8 +58,8 @@ TEST(TraceTest, PassesThroughTheLastNProjectedTcpPositionsOnly) {
   }
   // Older fainter: the pixel at the newest point is brighter than at the oldest kept one.
   auto brightness = [&](const Eigen::Vector2d& p) {
-    const uint8_t* q = img.Pixel(static_cast<int>(std::lround(p.x())),
-                                 static_cast<int>(std::lround(p.y())));
+    const uint8_t* q =
+        img.Pixel(static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y())));
     return q[0] + q[1] + q[2];
   };
   EXPECT_EQ(brightness(*points[9]), 255 + 255);

@@ -48,10 +48,10 @@ struct ReticleConfig {
 // included), joined by segments; a segment's brightness falls linearly with its age from 1
 // (newest) to `min_brightness` (oldest).
 struct TraceConfig {
-  int length = 10;                // N, control steps (>= 1)
-  int thickness_px = 2;           // pixels (>= 1)
-  double min_brightness = 0.25;   // (0, 1]
-  Rgb rgb = {255, 255, 0};        // colour at full brightness
+  int length = 10;               // N, control steps (>= 1)
+  int thickness_px = 2;          // pixels (>= 1)
+  double min_brightness = 0.25;  // (0, 1]
+  Rgb rgb = {255, 255, 0};       // colour at full brightness
 
   bool operator==(const TraceConfig&) const = default;
 };

@@ -17,7 +17,6 @@ void ComputePluckerRays(const core::Camera& camera, std::vector<float>* out);
 
 // A false-colour picture of the directions for inspection: channel k = (d_k + 1) / 2 * 255
 // (x red, y green, z blue). Throws InputError if `rays` is not width * height * 6 values.
-void PluckerDirectionImage(const std::vector<float>& rays, int width, int height,
-                           core::Image* out);
+void PluckerDirectionImage(const std::vector<float>& rays, int width, int height, core::Image* out);
 
 }  // namespace axisbench::cue

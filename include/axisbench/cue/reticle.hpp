@@ -23,13 +23,13 @@ namespace axisbench::cue {
 
 struct ReticleGeometry {
   int width = 0, height = 0;
-  bool tcp_behind_camera = false;                   // nothing drawn
+  bool tcp_behind_camera = false;                      // nothing drawn
   Eigen::Vector2d start_px = Eigen::Vector2d::Zero();  // the TCP's pixel
-  bool hit = false;                                 // the ray reached the scene
-  double range_m = 0.0;                             // s at the end point
-  Eigen::Vector3d end_W = Eigen::Vector3d::Zero();  // p(range_m), base frame
-  Eigen::Vector2d end_px = Eigen::Vector2d::Zero(); // its pixel
-  Rgb rgb = {0, 0, 0};                              // line colour
+  bool hit = false;                                    // the ray reached the scene
+  double range_m = 0.0;                                // s at the end point
+  Eigen::Vector3d end_W = Eigen::Vector3d::Zero();     // p(range_m), base frame
+  Eigen::Vector2d end_px = Eigen::Vector2d::Zero();    // its pixel
+  Rgb rgb = {0, 0, 0};                                 // line colour
 };
 
 // Throws InputError if `depth` is not width * height values or the config is invalid.
