@@ -68,31 +68,30 @@ def _check_dataset(problems, group, key, where, samples, frame_shape, dtype):
     return dset
 
 
-def _check_image(problems, group, key, where, samples):
-    dset = _check_dataset(problems, group, key, where, samples, None, "uint8")
+def _check_frames(problems, group, key, where, samples, dtype, channels, what):
+    """A (T,H,W,channels) dataset of dtype, one frame per gzip chunk; returns it or None."""
+    dset = _check_dataset(problems, group, key, where, samples, None, dtype)
     if dset is None:
         return None
-    if dset.ndim != 4 or dset.shape[3] != 3:
-        problems.append(f"{where}/{key}: shape {dset.shape}, expected (T,H,W,3) RGB")
+    if dset.ndim != 4 or dset.shape[3] != channels:
+        problems.append(f"{where}/{key}: shape {dset.shape}, expected (T,H,W,{channels}) {what}")
         return None
     if dset.chunks is None or dset.chunks != (1,) + dset.shape[1:]:
         problems.append(f"{where}/{key}: chunks {dset.chunks}, expected one frame per chunk")
     if dset.compression != "gzip":
         problems.append(f"{where}/{key}: compression {dset.compression}, expected gzip")
-    return dset.shape[1:3]
+    return dset
+
+
+def _check_image(problems, group, key, where, samples):
+    dset = _check_frames(problems, group, key, where, samples, "uint8", 3, "RGB")
+    return None if dset is None else dset.shape[1:3]
 
 
 def _check_plucker(problems, group, key, where, samples):
-    dset = _check_dataset(problems, group, key, where, samples, None, "float32")
+    dset = _check_frames(problems, group, key, where, samples, "float32", 6, "float32")
     if dset is None:
         return None
-    if dset.ndim != 4 or dset.shape[3] != 6:
-        problems.append(f"{where}/{key}: shape {dset.shape}, expected (T,H,W,6) float32")
-        return None
-    if dset.chunks is None or dset.chunks != (1,) + dset.shape[1:]:
-        problems.append(f"{where}/{key}: chunks {dset.chunks}, expected one frame per chunk")
-    if dset.compression != "gzip":
-        problems.append(f"{where}/{key}: compression {dset.compression}, expected gzip")
     if dset.shape[0] > 0:
         frame = np.asarray(dset[0], dtype=np.float64)
         d, m = frame[..., :3], frame[..., 3:]

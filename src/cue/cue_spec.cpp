@@ -3,6 +3,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <utility>
 
 #include "axisbench/core/error.hpp"
 
@@ -66,6 +67,33 @@ int Int(const JsonPath& j, std::string_view key, int fallback, int min, int max)
                 std::to_string(max) + "]");
   }
   return v;
+}
+
+constexpr std::pair<CueAnchor, const char*> kAnchors[] = {{CueAnchor::kEef, "eef"},
+                                                           {CueAnchor::kCenter, "center"}};
+constexpr std::pair<CueInject, const char*> kInjects[] = {{CueInject::kConcat, "concat"},
+                                                           {CueInject::kOverlay, "overlay"}};
+
+// The value of `key` among `choices` (by name), `fallback` if absent.
+template <typename E, size_t N>
+E Choice(const JsonPath& j, std::string_view key, E fallback,
+         const std::pair<E, const char*> (&choices)[N]) {
+  if (!j.Has(key)) return fallback;
+  const std::string v = j[key].String();
+  std::string names;
+  for (const auto& [value, name] : choices) {
+    if (v == name) return value;
+    names += std::string(names.empty() ? "" : " or ") + "\"" + name + "\"";
+  }
+  j[key].Fail("expected " + names + ", got \"" + v + "\"");
+}
+
+template <typename E, size_t N>
+const char* ChoiceName(E value, const std::pair<E, const char*> (&choices)[N]) {
+  for (const auto& [v, name] : choices) {
+    if (v == value) return name;
+  }
+  throw InternalError("cue config: unnamed choice");
 }
 
 [[noreturn]] void Bad(const std::string& where, const char* key, double value, const char* need) {
@@ -203,27 +231,9 @@ CueSpec ParseCueSpec(const JsonPath& j) {
                      "metres_per_arrow", "thickness_px", "tip_px", "epsilon_m",
                      "min_projected_px"});
       CueConfig& a = s.axis;
-      if (j.Has("anchor")) {
-        const std::string v = j["anchor"].String();
-        if (v == "eef") {
-          a.anchor = CueAnchor::kEef;
-        } else if (v == "center") {
-          a.anchor = CueAnchor::kCenter;
-        } else {
-          j["anchor"].Fail("expected \"eef\" or \"center\", got \"" + v + "\"");
-        }
-      }
+      a.anchor = Choice(j, "anchor", a.anchor, kAnchors);
       a.normalize = j.BoolOr("normalize", a.normalize);
-      if (j.Has("inject")) {
-        const std::string v = j["inject"].String();
-        if (v == "concat") {
-          a.inject = CueInject::kConcat;
-        } else if (v == "overlay") {
-          a.inject = CueInject::kOverlay;
-        } else {
-          j["inject"].Fail("expected \"concat\" or \"overlay\", got \"" + v + "\"");
-        }
-      }
+      a.inject = Choice(j, "inject", a.inject, kInjects);
       a.length_px = Num(j, "length_px", a.length_px, 1e-3, kMaxPixels);
       a.metres_per_arrow = Num(j, "metres_per_arrow", a.metres_per_arrow, 1e-6, kMaxMetres);
       a.thickness_px = Int(j, "thickness_px", a.thickness_px, 1, 100);
@@ -281,9 +291,9 @@ Json CueSpecToJson(const CueSpec& s) {
   switch (s.type) {
     case CueType::kAxis: {
       const CueConfig& a = s.axis;
-      j["anchor"] = a.anchor == CueAnchor::kEef ? "eef" : "center";
+      j["anchor"] = ChoiceName(a.anchor, kAnchors);
       j["normalize"] = a.normalize;
-      j["inject"] = a.inject == CueInject::kConcat ? "concat" : "overlay";
+      j["inject"] = ChoiceName(a.inject, kInjects);
       j["length_px"] = a.length_px;
       j["metres_per_arrow"] = a.metres_per_arrow;
       j["thickness_px"] = a.thickness_px;
@@ -350,6 +360,17 @@ std::vector<CueSpec> SelectCues(const std::vector<std::string>& names,
       throw InputError("--cues: unknown cue '" + name + "' (known: " + known + ")");
     }
     out.push_back(*b);
+  }
+  return out;
+}
+
+std::vector<CueSpec> MergeCueLists(const std::vector<CueSpec>& first,
+                                   const std::vector<CueSpec>& then) {
+  std::vector<CueSpec> out = first;
+  for (const auto& c : then) {
+    bool have = false;
+    for (const auto& f : first) have = have || f.name == c.name;
+    if (!have) out.push_back(c);
   }
   return out;
 }

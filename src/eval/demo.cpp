@@ -284,24 +284,11 @@ AddCuesSummary AddCuesToDemos(const AddCuesOptions& o) {
     const core::Json j = core::Json::parse(*text);
     recorded = cue::ParseCueList(core::JsonPath(j, o.demos.string() + ": data.cues"));
   }
-  std::vector<cue::CueSpec> defined = recorded;
-  for (const auto& c : task.cues) {
-    bool have = false;
-    for (const auto& r : recorded) have = have || r.name == c.name;
-    if (!have) defined.push_back(c);
-  }
-  const std::vector<cue::CueSpec> cues = cue::SelectCues(o.cues, defined);
-  std::vector<cue::CueSpec> listed = recorded;  // the copy's cues attribute
-  for (const auto& c : cues) {
-    bool replaced = false;
-    for (auto& r : listed) {
-      if (r.name == c.name) {
-        r = c;
-        replaced = true;
-      }
-    }
-    if (!replaced) listed.push_back(c);
-  }
+  const std::vector<cue::CueSpec> cues =
+      cue::SelectCues(o.cues, cue::MergeCueLists(recorded, task.cues));
+  // The copy's cues attribute: the recorded ones and the new ones, a new one replacing a
+  // recorded one of its name.
+  const std::vector<cue::CueSpec> listed = cue::MergeCueLists(cues, recorded);
 
   sim::World world(task::MakeWorldSpec(task, task::DefaultPlacement(task)));
   Observer observer(task, world, CueObservation(cues));

@@ -189,14 +189,10 @@ EvalSummary RunEvaluation(const EvalOptions& o) {
   SweepSpec sweep = LoadSweep(o.sweep);
   sweep.observation.privileged = sweep.observation.privileged || o.privileged;
   if (o.cues) {
-    std::vector<cue::CueSpec> defined = sweep.observation.cue_list.value_or(
-        std::vector<cue::CueSpec>{});
-    for (const auto& c : task.cues) {
-      bool have = false;
-      for (const auto& d : defined) have = have || d.name == c.name;
-      if (!have) defined.push_back(c);
-    }
-    sweep.observation.cue_list = cue::SelectCues(*o.cues, defined);
+    sweep.observation.cue_list = cue::SelectCues(
+        *o.cues, cue::MergeCueLists(sweep.observation.cue_list.value_or(
+                                        std::vector<cue::CueSpec>{}),
+                                    task.cues));
   }
   fs::create_directories(o.out);
   const std::set<int> done = PrepareResume(o.out);

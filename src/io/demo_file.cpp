@@ -216,27 +216,23 @@ int DemoWriter::AddDemo(const DemoRecord& d) {
     }
     CheckSize(img.rgb.size(), t * img.height * img.width * 3, where + "/obs/" + key);
   }
-  for (const auto& [key, arr] : d.arrays) {
+  auto check_array = [&](const std::string& key, const std::vector<int>& frame_shape,
+                         size_t values, bool taken) {
     CheckName(key, where + "/obs");
-    if (d.images.count(key) != 0) throw InputError(where + "/obs/" + key + ": given twice");
+    if (taken) throw InputError(where + "/obs/" + key + ": given twice");
     size_t frame = 1;
-    for (int s : arr.frame_shape) {
+    for (int s : frame_shape) {
       if (s < 1) throw InputError(where + "/obs/" + key + ": frame shape must be positive");
       frame *= static_cast<size_t>(s);
     }
-    CheckSize(arr.values.size(), t * frame, where + "/obs/" + key);
+    CheckSize(values, t * frame, where + "/obs/" + key);
+  };
+  for (const auto& [key, arr] : d.arrays) {
+    check_array(key, arr.frame_shape, arr.values.size(), d.images.count(key) != 0);
   }
   for (const auto& [key, arr] : d.float32_arrays) {
-    CheckName(key, where + "/obs");
-    if (d.images.count(key) != 0 || d.arrays.count(key) != 0) {
-      throw InputError(where + "/obs/" + key + ": given twice");
-    }
-    size_t frame = 1;
-    for (int s : arr.frame_shape) {
-      if (s < 1) throw InputError(where + "/obs/" + key + ": frame shape must be positive");
-      frame *= static_cast<size_t>(s);
-    }
-    CheckSize(arr.values.size(), t * frame, where + "/obs/" + key);
+    check_array(key, arr.frame_shape, arr.values.size(),
+                d.images.count(key) != 0 || d.arrays.count(key) != 0);
   }
   for (const auto& [key, value] : d.attributes) {
     if (key.empty() || key == "num_samples" || key == "seed" || key == "success") {

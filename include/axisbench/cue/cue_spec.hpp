@@ -108,6 +108,10 @@ void ValidateCueSpec(const CueSpec& spec, const std::string& where);
 std::vector<CueSpec> SelectCues(const std::vector<std::string>& names,
                                 const std::vector<CueSpec>& defined);
 
+// `first`, then the entries of `then` whose names `first` does not hold.
+std::vector<CueSpec> MergeCueLists(const std::vector<CueSpec>& first,
+                                   const std::vector<CueSpec>& then);
+
 // Splits "a,b,c" into names (empty items throw InputError naming `option`).
 std::vector<std::string> SplitCueNames(const std::string& list, const std::string& option);
 
