@@ -124,10 +124,23 @@ TEST_F(ObserverTest, EveryCueTypeReachesTheObservationWithItsShapeAndDtype) {
     EXPECT_EQ(p.dtype, "<f4");
     EXPECT_EQ(p.shape, (std::vector<int64_t>{h, w, 6}));
   }
-  // The plucker rays are those of the exported (cue) camera, bit for bit.
+  // The plucker rays are those of the exported (cue) camera, bit for bit, also when the
+  // episode's calibration is perturbed.
   std::vector<float> rays;
   cue::ComputePluckerRays(f.wrist.cue_camera, &rays);
   EXPECT_EQ(f.wrist.cues[observer.CueIndex("plucker")].values, rays);
+  Observer perturbed(task_, world_, config);
+  cue::Perturbation p;
+  p.rotation_deg = 3.0;
+  p.focal_pct = 5.0;
+  perturbed.SetEpisode(0.0, p, 11);
+  const Frame& g = perturbed.Observe(world_);
+  ASSERT_NE(g.front.cue_camera.intrinsics.fx, g.front.camera.intrinsics.fx);
+  cue::ComputePluckerRays(g.front.cue_camera, &rays);
+  EXPECT_EQ(g.front.cues[perturbed.CueIndex("plucker")].values, rays);
+  const policy::Map pobs = perturbed.ToPolicyObservation(g, world_);
+  EXPECT_TRUE(testing::EigenNear(pobs.at("observation/image_intrinsics").AsNdArray().AsMatrix(),
+                                 g.front.cue_camera.intrinsics.K(), 1e-3));
   // The overlay is the RGB where the concat cue is black.
   const core::Image& concat = f.front.cues[0].image;
   const core::Image& overlay = f.front.cues[observer.CueIndex("axis_overlay")].image;
