@@ -1,0 +1,210 @@
+"""Study files (experiments/*.json): loading, validation, the --quick patch and the cache keys.
+
+A study declares datasets (demonstration recipes), model variants trained on them for every
+training seed, evaluation sweeps, reference policies and comparisons; run.py executes it. The
+keys are documented in experiments/README.md; this module is the one place that reads them.
+"""
+
+import copy
+import hashlib
+import json
+import pathlib
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+STUDY_KEYS = {"name", "title", "question", "datasets", "train", "variants", "seeds", "evals",
+              "references", "compare", "quick", "notes"}
+DATASET_KEYS = {"task", "episodes", "seed", "azimuths", "cues", "workers"}
+TRAIN_KEYS = {"epochs", "image_size", "batch_size", "lr", "weight_decay", "chunk", "channels",
+              "hidden", "shift", "encoder", "threads"}
+VARIANT_KEYS = {"name", "label", "dataset", "views", "cues", "train", "sweep"}
+EVAL_KEYS = {"name", "label", "sweep", "overrides", "variants"}
+REFERENCE_KEYS = {"name", "label", "server", "privileged", "evals", "task"}
+QUICK_KEYS = {"datasets", "train", "seeds", "sweep"}
+VIEWS = ("front", "wrist")
+
+
+class StudyError(Exception):
+    """A study file that cannot be run; the message names the file and the key."""
+
+
+def _check_keys(obj, allowed, where, required=()):
+    if not isinstance(obj, dict):
+        raise StudyError(f"{where}: expected an object")
+    unknown = sorted(set(obj) - set(allowed))
+    if unknown:
+        raise StudyError(f"{where}: unknown key '{unknown[0]}' (allowed: {', '.join(sorted(allowed))})")
+    for k in required:
+        if k not in obj:
+            raise StudyError(f"{where}: missing key '{k}'")
+
+
+def _names(entries, where):
+    names = [e["name"] for e in entries]
+    for n in names:
+        if not isinstance(n, str) or not n or not all(c.isalnum() or c in "_-" for c in n):
+            raise StudyError(f"{where}: name {n!r} must be a non-empty [A-Za-z0-9_-] string")
+    dup = {n for n in names if names.count(n) > 1}
+    if dup:
+        raise StudyError(f"{where}: duplicate name '{sorted(dup)[0]}'")
+    return names
+
+
+def deep_merge(base, patch):
+    """base with patch merged in: objects recursively, anything else replaced."""
+    out = copy.deepcopy(base)
+    for k, v in patch.items():
+        if isinstance(v, dict) and isinstance(out.get(k), dict):
+            out[k] = deep_merge(out[k], v)
+        else:
+            out[k] = copy.deepcopy(v)
+    return out
+
+
+def resolve(path):
+    p = pathlib.Path(path)
+    return p if p.is_absolute() else ROOT / p
+
+
+def load_study(path, quick=False):
+    """The study at `path`, validated, with defaults filled in and (quick) the quick patch
+    applied. Raises StudyError."""
+    path = pathlib.Path(path)
+    try:
+        raw = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as e:
+        raise StudyError(f"{path}: {e}") from None
+    w = str(path)
+    _check_keys(raw, STUDY_KEYS, w, required=("name", "datasets", "variants", "seeds", "evals"))
+    study = copy.deepcopy(raw)
+    study.setdefault("title", study["name"])
+    study.setdefault("question", "")
+    study.setdefault("train", {})
+    study.setdefault("references", [])
+    study.setdefault("compare", [])
+    study.setdefault("quick", {})
+    _check_keys(study["train"], TRAIN_KEYS, f"{w}: train")
+    _check_keys(study["quick"], QUICK_KEYS, f"{w}: quick")
+    _check_keys(study["quick"].get("train", {}), TRAIN_KEYS, f"{w}: quick.train")
+    _check_keys(study["quick"].get("datasets", {}), DATASET_KEYS, f"{w}: quick.datasets")
+
+    if not isinstance(study["datasets"], dict) or not study["datasets"]:
+        raise StudyError(f"{w}: datasets: expected a non-empty object of name -> recipe")
+    for name, d in study["datasets"].items():
+        where = f"{w}: datasets.{name}"
+        _check_keys(d, DATASET_KEYS, where, required=("task", "episodes"))
+        d.setdefault("seed", 0)
+        d.setdefault("workers", 2)
+        if not resolve(d["task"]).is_file():
+            raise StudyError(f"{where}.task: no such file '{d['task']}'")
+        if not isinstance(d["episodes"], int) or d["episodes"] < 1:
+            raise StudyError(f"{where}.episodes: expected a positive integer")
+        if quick:
+            d.update(copy.deepcopy(study["quick"].get("datasets", {})))
+
+    if not isinstance(study["seeds"], list) or not study["seeds"] or \
+            not all(isinstance(s, int) and s >= 0 for s in study["seeds"]):
+        raise StudyError(f"{w}: seeds: expected a non-empty list of non-negative integers")
+    if quick and "seeds" in study["quick"]:
+        study["seeds"] = list(study["quick"]["seeds"])
+
+    if not isinstance(study["variants"], list) or not study["variants"]:
+        raise StudyError(f"{w}: variants: expected a non-empty list")
+    for i, v in enumerate(study["variants"]):
+        _check_keys(v, VARIANT_KEYS, f"{w}: variants[{i}]", required=("name",))
+    variant_names = _names(study["variants"], f"{w}: variants")
+    only_dataset = next(iter(study["datasets"])) if len(study["datasets"]) == 1 else None
+    for v in study["variants"]:
+        where = f"{w}: variants.{v['name']}"
+        v.setdefault("label", v["name"])
+        v.setdefault("views", list(VIEWS))
+        v.setdefault("cues", [])
+        v.setdefault("sweep", {})
+        if "dataset" not in v:
+            if only_dataset is None:
+                raise StudyError(f"{where}: missing key 'dataset' (the study has several)")
+            v["dataset"] = only_dataset
+        if v["dataset"] not in study["datasets"]:
+            raise StudyError(f"{where}.dataset: no dataset named '{v['dataset']}'")
+        if not v["views"] or any(x not in VIEWS for x in v["views"]):
+            raise StudyError(f"{where}.views: a non-empty subset of {', '.join(VIEWS)}")
+        if not isinstance(v["cues"], list) or not all(isinstance(c, str) for c in v["cues"]):
+            raise StudyError(f"{where}.cues: expected a list of cue names")
+        _check_keys(v.get("train", {}), TRAIN_KEYS, f"{where}.train")
+        train = deep_merge(study["train"], v.get("train", {}))
+        if quick:
+            train = deep_merge(train, study["quick"].get("train", {}))
+        v["train"] = train
+
+    if not isinstance(study["evals"], list) or not study["evals"]:
+        raise StudyError(f"{w}: evals: expected a non-empty list")
+    for i, e in enumerate(study["evals"]):
+        _check_keys(e, EVAL_KEYS, f"{w}: evals[{i}]", required=("name", "sweep"))
+    _names(study["evals"], f"{w}: evals")
+    for e in study["evals"]:
+        where = f"{w}: evals.{e['name']}"
+        e.setdefault("label", e["name"])
+        e.setdefault("overrides", {})
+        e.setdefault("variants", variant_names)
+        for n in e["variants"]:
+            if n not in variant_names:
+                raise StudyError(f"{where}.variants: no variant named '{n}'")
+        sweep_path = resolve(e["sweep"])
+        try:
+            sweep = json.loads(sweep_path.read_text())
+        except (OSError, json.JSONDecodeError) as err:
+            raise StudyError(f"{where}.sweep: {err}") from None
+        sweep = deep_merge(sweep, e["overrides"])
+        if quick:
+            sweep = deep_merge(sweep, study["quick"].get("sweep", {}))
+        e["sweep_json"] = sweep
+
+    eval_names = [e["name"] for e in study["evals"]]
+    for i, r in enumerate(study["references"]):
+        _check_keys(r, REFERENCE_KEYS, f"{w}: references[{i}]", required=("name", "server"))
+    _names(study["references"], f"{w}: references")
+    for r in study["references"]:
+        where = f"{w}: references.{r['name']}"
+        r.setdefault("label", r["name"])
+        r.setdefault("privileged", False)
+        r.setdefault("evals", eval_names)
+        if r["name"] in variant_names:
+            raise StudyError(f"{where}: the name is also a variant's")
+        if not isinstance(r["server"], list) or not all(isinstance(a, str) for a in r["server"]):
+            raise StudyError(f"{where}.server: expected a list of serve_policy.py arguments")
+        for n in r["evals"]:
+            if n not in eval_names:
+                raise StudyError(f"{where}.evals: no eval named '{n}'")
+        if "task" not in r:
+            r["task"] = study["datasets"][next(iter(study["datasets"]))]["task"]
+
+    for i, pair in enumerate(study["compare"]):
+        if not (isinstance(pair, list) and len(pair) == 2 and all(p in variant_names for p in pair)):
+            raise StudyError(f"{w}: compare[{i}]: expected [variant, variant] of known variants")
+    study["quick_mode"] = bool(quick)
+    study["file"] = str(path)
+    return study
+
+
+def file_digest(path):
+    return hashlib.sha256(resolve(path).read_bytes()).hexdigest()
+
+
+def tree_digest(folders, suffixes=None):
+    """One digest of every file under `folders` (relative to the repository root), in path
+    order: what the harness is built from."""
+    h = hashlib.sha256()
+    for folder in folders:
+        base = resolve(folder)
+        files = [base] if base.is_file() else sorted(p for p in base.rglob("*") if p.is_file())
+        for p in files:
+            if suffixes and p.suffix not in suffixes:
+                continue
+            h.update(str(p.relative_to(ROOT)).encode() + b"\0" + p.read_bytes() + b"\0")
+    return h.hexdigest()
+
+
+def key(*parts):
+    """A cache key: the digest of the canonical JSON of `parts`."""
+    text = json.dumps(parts, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:20]

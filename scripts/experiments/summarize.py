@@ -1,0 +1,380 @@
+"""The summary of a study run by run.py: summary.json, summary.md and figures.
+
+Every rate is a count k/n with its 95% Wilson interval, per training seed and pooled over seeds,
+split by where the episode's object stood (inside the training spawn regions or at a novel
+position; novel positions further into those between the regions — inside their bounding box —
+and those beyond it), by camera azimuth and by calibration perturbation. Episodes that ended in
+an error are left out of every rate (as report.json does) and counted.
+"""
+
+import hashlib
+import json
+import math
+import pathlib
+import re
+import shutil
+import statistics
+import subprocess
+
+import cv2
+import numpy as np
+
+import study as study_mod
+
+Z95 = 1.959963984540054
+SPLITS = ("in_distribution", "novel", "novel_interior", "novel_exterior", "overall")
+SPLIT_NAMES = {"in_distribution": "in training regions", "novel": "novel positions",
+               "novel_interior": "novel, between the regions",
+               "novel_exterior": "novel, beyond the regions", "overall": "overall"}
+SHORT_SPLIT_NAMES = {"in_distribution": "in regions", "novel": "novel", "novel_interior": "between",
+                     "novel_exterior": "beyond", "overall": "overall"}
+
+
+def wilson95(k, n):
+    if n == 0:
+        return [0.0, 1.0]
+    p = k / n
+    denom = 1 + Z95 ** 2 / n
+    centre = (p + Z95 ** 2 / (2 * n)) / denom
+    half = Z95 * math.sqrt(p * (1 - p) / n + Z95 ** 2 / (4 * n * n)) / denom
+    return [max(0.0, centre - half), min(1.0, centre + half)]
+
+
+def counts(episodes):
+    ok = [e for e in episodes if e["error"] is None]
+    k, n = sum(bool(e["success"]) for e in ok), len(ok)
+    return {"successes": k, "episodes": n, "success_rate": k / n if n else 0.0,
+            "wilson95": wilson95(k, n), "errors": len(episodes) - n}
+
+
+def read_episodes(run):
+    """The episodes of a run directory, one per index (a retried error replaced by its retry)."""
+    path = pathlib.Path(run) / "episodes.jsonl"
+    by_index = {}
+    for line in path.read_text().splitlines():
+        if line.strip():
+            rec = json.loads(line)
+            old = by_index.get(rec["index"])
+            if old is None or (old["error"] is not None and rec["error"] is None):
+                by_index[rec["index"]] = rec
+    return [by_index[i] for i in sorted(by_index)]
+
+
+def region_box(task_file, obj_name):
+    """(min xy, max xy) of the training spawn regions of the swept object, or None."""
+    task = json.loads(study_mod.resolve(task_file).read_text())
+    things = task.get("objects", []) + task.get("articulated", [])
+    obj = next((o for o in things if o["name"] == obj_name), None)
+    regions = (obj or {}).get("spawn", {}).get("regions")
+    if not regions:
+        return None
+    lo = [min(r["center"][i] - r.get("extent", [0, 0])[i] / 2 for r in regions) for i in (0, 1)]
+    hi = [max(r["center"][i] + r.get("extent", [0, 0])[i] / 2 for r in regions) for i in (0, 1)]
+    return lo, hi
+
+
+def in_split(e, split, box):
+    if split == "overall":
+        return True
+    if split == "in_distribution":
+        return e["in_distribution"]
+    if e["in_distribution"]:
+        return False
+    if split == "novel":
+        return True
+    if box is None:
+        return False
+    inside = all(box[0][i] <= e["xy"][i] <= box[1][i] for i in (0, 1))
+    return inside if split == "novel_interior" else not inside
+
+
+def breakdown(episodes, box):
+    """Counts per split, per azimuth and per perturbation level."""
+    return {
+        "splits": {s: counts([e for e in episodes if in_split(e, s, box)]) for s in SPLITS},
+        "azimuths": {f"{a:g}": counts([e for e in episodes if e["azimuth_offset_deg"] == a])
+                     for a in sorted({e["azimuth_offset_deg"] for e in episodes})},
+        "perturbations": {str(p): counts([e for e in episodes if e["perturbation_level"] == p])
+                          for p in sorted({e["perturbation_level"] for e in episodes})},
+    }
+
+
+def spread(rates):
+    return {"per_seed": rates, "mean": statistics.fmean(rates) if rates else 0.0,
+            "std": statistics.stdev(rates) if len(rates) > 1 else 0.0,
+            "min": min(rates) if rates else 0.0, "max": max(rates) if rates else 0.0}
+
+
+def train_facts(log):
+    text = pathlib.Path(log).read_text(errors="replace") if pathlib.Path(log).exists() else ""
+    m = re.search(r"(\d+) parameters, (\d+) epochs in ([\d.]+) s, (\d+) training samples/s, "
+                  r"final loss ([\d.]+)", text)
+    n = re.search(r"(\d+) demos, (\d+) samples", text)
+    if not m:
+        return {}
+    return {"parameters": int(m[1]), "epochs": int(m[2]), "train_s": float(m[3]),
+            "samples_per_s": int(m[4]), "final_loss": float(m[5]),
+            "samples": int(n[2]) if n else None}
+
+
+def serve_facts(log):
+    text = pathlib.Path(log).read_text(errors="replace") if pathlib.Path(log).exists() else ""
+    m = re.search(r"(\d+) queries, inference \(preprocessing \+ forward\) median ([\d.]+) ms, "
+                  r"p90 ([\d.]+) ms", text)
+    return {"queries": int(m[1]), "infer_ms_p50": float(m[2]), "infer_ms_p90": float(m[3])} \
+        if m else {}
+
+
+def merged_run(runs, dest, label, binary):
+    """A run directory holding the episodes of `runs` (re-indexed one run after another) under
+    a readable policy label, reported by `axisbench report`: the pooled heatmaps."""
+    config = json.loads((runs[0] / "config.json").read_text())
+    config["policy"] = label
+    sweep = config["sweep"]
+    per_run = (sweep["grid"]["nx"] * sweep["grid"]["ny"] * sweep["repeats"] *
+               len(sweep["azimuth_offsets_deg"]) * len(sweep["perturbations"]))
+    sweep["repeats"] *= len(runs)
+    if dest.exists():
+        shutil.rmtree(dest)
+    dest.mkdir(parents=True)
+    (dest / "config.json").write_text(json.dumps(config, indent=2))
+    with open(dest / "episodes.jsonl", "w") as f:
+        for r, run in enumerate(runs):
+            for e in read_episodes(run):
+                f.write(json.dumps(dict(e, index=r * per_run + e["index"])) + "\n")
+    subprocess.run([binary, "report", str(dest)], check=True, stdout=subprocess.DEVNULL)
+    return dest
+
+
+def bar_chart(path, title, groups, series):
+    """A grouped bar chart with interval whiskers: groups = labels along x; series = list of
+    (label, [(rate, lo, hi) per group]). Drawn with OpenCV (no plotting library needed)."""
+    colours = [(90, 90, 90), (40, 110, 220), (40, 160, 60), (200, 120, 30), (150, 60, 170),
+               (30, 170, 190), (120, 120, 20)]
+    gw = max(120, 30 * len(series) + 30)
+    w = 70 + gw * len(groups)
+    h, left, top, bottom = 360, 60, 40, 70
+    img = np.full((h, w, 3), 255, np.uint8)
+    ph = h - top - bottom
+    font = cv2.FONT_HERSHEY_SIMPLEX
+    cv2.putText(img, title[:90], (8, 22), font, 0.5, (0, 0, 0), 1, cv2.LINE_AA)
+    for t in range(0, 101, 25):
+        y = top + ph - int(ph * t / 100)
+        cv2.line(img, (left, y), (w - 8, y), (225, 225, 225), 1)
+        cv2.putText(img, f"{t}%", (14, y + 4), font, 0.38, (60, 60, 60), 1, cv2.LINE_AA)
+    bw = (gw - 30) // max(1, len(series))
+    for g, gl in enumerate(groups):
+        x0 = left + 10 + g * gw
+        cv2.putText(img, str(gl)[:16], (x0, h - bottom + 18), font, 0.38, (0, 0, 0), 1, cv2.LINE_AA)
+        for s, (_, vals) in enumerate(series):
+            rate, lo, hi = vals[g]
+            if rate is None:
+                continue
+            x = x0 + s * bw
+            y = top + ph - int(round(ph * rate))
+            bgr = colours[s % len(colours)][::-1]
+            cv2.rectangle(img, (x, y), (x + bw - 4, top + ph), bgr, -1)
+            xc = x + (bw - 4) // 2
+            ylo, yhi = top + ph - int(round(ph * lo)), top + ph - int(round(ph * hi))
+            cv2.line(img, (xc, ylo), (xc, yhi), (0, 0, 0), 1)
+            cv2.line(img, (xc - 3, ylo), (xc + 3, ylo), (0, 0, 0), 1)
+            cv2.line(img, (xc - 3, yhi), (xc + 3, yhi), (0, 0, 0), 1)
+    lx = left
+    for s, (label, _) in enumerate(series):
+        bgr = colours[s % len(colours)][::-1]
+        cv2.rectangle(img, (lx, h - 30), (lx + 12, h - 18), bgr, -1)
+        cv2.putText(img, label[:28], (lx + 16, h - 19), font, 0.38, (0, 0, 0), 1, cv2.LINE_AA)
+        lx += 30 + 7 * min(28, len(label))
+    cv2.line(img, (left, top + ph), (w - 8, top + ph), (0, 0, 0), 1)
+    cv2.imwrite(str(path), img)
+    return path.name
+
+
+def pct(x):
+    return f"{100 * x:.1f}%"
+
+
+def cell(c):
+    lo, hi = c["wilson95"]
+    return f"{c['successes']}/{c['episodes']} = {pct(c['success_rate'])} [{pct(lo)}, {pct(hi)}]"
+
+
+def write(st, runner, out, binary):
+    out = pathlib.Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    for old in list(out.glob("*.png")) + [out / n for n in ("summary.md", "summary.json",
+                                                           "stages.json")]:
+        old.unlink(missing_ok=True)
+    reports = runner.cache / "reports"
+    seeds = st["seeds"]
+    result = {"study": st["name"], "title": st["title"], "file": st["file"],
+              "quick": st["quick_mode"], "seeds": seeds, "datasets": st["datasets"],
+              "variants": {v["name"]: {k: v[k] for k in ("label", "dataset", "views", "cues",
+                                                           "train", "sweep")}
+                           for v in st["variants"]},
+              "evals": {}, "figures": []}
+    md = [f"# {st['title']}", ""]
+    if st["question"]:
+        md += [st["question"], ""]
+    md += [f"Study file `{pathlib.Path(st['file']).name}`"
+           f"{' run with --quick (tiny scale: these numbers mean nothing)' if st['quick_mode'] else ''}; "
+           f"training seeds {', '.join(map(str, seeds))}. Brackets: 95% Wilson intervals. "
+           "Rates leave out episodes that ended in an error (counted in summary.json).", ""]
+
+    for e in st["evals"]:
+        sweep = e["sweep_json"]
+        task = st["datasets"][next(iter(st["datasets"]))]["task"]
+        box = region_box(task, sweep["grid"]["object"])
+        ev = {"label": e["label"], "sweep": sweep, "variants": {}, "references": {}}
+        names = [v for v in st["variants"] if v["name"] in e["variants"]]
+        for v in names:
+            task = st["datasets"][v["dataset"]]["task"]
+            box = region_box(task, sweep["grid"]["object"])
+            run_dirs = [runner.runs[(e["name"], v["name"], s)].dir / "run" for s in seeds]
+            per_seed = {}
+            for s, d in zip(seeds, run_dirs):
+                model = runner.models[(v["name"], s)]
+                run = runner.runs[(e["name"], v["name"], s)]
+                per_seed[str(s)] = {**breakdown(read_episodes(d), box),
+                                    "train": model.recorded().get("train", {}),
+                                    "serve": run.recorded().get("serve", {})}
+            pooled_eps = [x for d in run_dirs for x in read_episodes(d)]
+            entry = {"label": v["label"], "pooled": breakdown(pooled_eps, box),
+                     "per_seed": per_seed,
+                     "spread": {sp: spread([per_seed[str(s)]["splits"][sp]["success_rate"]
+                                            for s in seeds]) for sp in SPLITS}}
+            ev["variants"][v["name"]] = entry
+            grid = sweep["grid"]
+            if grid.get("nx", 1) * grid.get("ny", 1) > 1:
+                tag = hashlib.sha256("".join(runner.runs[(e["name"], v["name"], s)].key
+                                             for s in seeds).encode()).hexdigest()[:16]
+                merged = merged_run(run_dirs, reports / tag,
+                                    f"{v['label']}, {len(seeds)} seed(s) pooled", binary)
+                entry["report_dir"] = str(merged)
+                for png in sorted(merged.glob("heatmap_*.png")):
+                    name = f"heatmap_{e['name']}_{v['name']}_{png.stem[len('heatmap_'):]}.png"
+                    shutil.copyfile(png, out / name)
+                    result["figures"].append(name)
+        for r in st["references"]:
+            if e["name"] in r["evals"]:
+                d = runner.runs[(e["name"], r["name"], None)].dir / "run"
+                ev["references"][r["name"]] = {"label": r["label"],
+                                               "pooled": breakdown(read_episodes(d), box)}
+        for a, b in st["compare"]:
+            if a in ev["variants"] and b in ev["variants"] and "report_dir" in ev["variants"][a]:
+                dest = reports / (pathlib.Path(ev["variants"][a]["report_dir"]).name + "_vs_" +
+                                  pathlib.Path(ev["variants"][b]["report_dir"]).name)
+                subprocess.run([binary, "report", ev["variants"][a]["report_dir"], "--compare",
+                                ev["variants"][b]["report_dir"], "--out", str(dest)],
+                               check=True, stdout=subprocess.DEVNULL)
+                for png in sorted(dest.glob("compare_*.png")):
+                    name = f"compare_{e['name']}_{b}_minus_{a}_{png.stem[len('compare_'):]}.png"
+                    shutil.copyfile(png, out / name)
+                    result["figures"].append(name)
+        result["evals"][e["name"]] = ev
+        md += eval_markdown(e, ev, names, seeds, st)
+        result["figures"].append(eval_figure(out, e, ev, names))
+        md += [f"![{e['label']}]({result['figures'][-1]})", ""]
+
+    result["stages"] = [{"kind": s.kind, "name": s.name, "key": s.key, "ran": s.ran,
+                         "wall_s": s.wall_s} for s in runner.stages]
+    wall = {}
+    for s in runner.stages:
+        wall[s.kind] = wall.get(s.kind, 0.0) + (s.wall_s or 0.0)
+    result["wall_s"] = wall
+    md += cost_markdown(result, st)
+    (out / "summary.json").write_text(json.dumps(result, indent=1) + "\n")
+    (out / "stages.json").write_text(json.dumps(result["stages"], indent=1) + "\n")
+    (out / "summary.md").write_text("\n".join(md) + "\n")
+
+
+def eval_markdown(e, ev, names, seeds, st):
+    md = [f"## {e['label']}", ""]
+    splits = [s for s in SPLITS if any(ev["variants"][v["name"]]["pooled"]["splits"][s]["episodes"]
+                                       for v in names)]
+    md += ["Pooled over seeds:", "", "| policy | " + " | ".join(SPLIT_NAMES[s] for s in splits) + " |",
+           "| --- |" + " --- |" * len(splits)]
+    rows = [(ev["variants"][v["name"]]["label"], ev["variants"][v["name"]]["pooled"]) for v in names]
+    rows += [(r["label"] + " (reference)", r["pooled"]) for r in ev["references"].values()]
+    for label, b in rows:
+        md.append(f"| {label} | " + " | ".join(cell(b["splits"][s]) for s in splits) + " |")
+    base = ev["variants"][names[0]["name"]]
+    if len(names) > 1:
+        md += ["", f"Difference from {base['label']} (pooled, percentage points): " + "; ".join(
+            f"{ev['variants'][v['name']]['label']}: " + ", ".join(
+                f"{SPLIT_NAMES[s]} {100 * (ev['variants'][v['name']]['pooled']['splits'][s]['success_rate'] - base['pooled']['splits'][s]['success_rate']):+.1f}"
+                for s in splits) for v in names[1:]) + "."]
+    md += ["", "Per training seed (success rate; mean ± sd over seeds):", "",
+           "| policy | " + " | ".join(SPLIT_NAMES[s] for s in splits) + " |",
+           "| --- |" + " --- |" * len(splits)]
+    for v in names:
+        ent = ev["variants"][v["name"]]
+        md.append(f"| {ent['label']} | " + " | ".join(
+            ", ".join(pct(x) for x in ent["spread"][s]["per_seed"]) +
+            f" ({pct(ent['spread'][s]['mean'])} ± {100 * ent['spread'][s]['std']:.1f})"
+            for s in splits) + " |")
+    for axis, title, fmt in (("azimuths", "camera azimuth offset", "{}°"),
+                             ("perturbations", "perturbation level", "{}")):
+        keys = list(base["pooled"][axis])
+        if len(keys) < 2:
+            continue
+        header = [fmt.format(k) for k in keys]
+        if axis == "perturbations":
+            ps = e["sweep_json"]["perturbations"]
+            header = [", ".join(f"{k} {v:g}" for k, v in ps[int(k)].items() if v) or "none"
+                      for k in keys]
+        md += ["", f"Per {title} (pooled over seeds):", "",
+               "| policy | " + " | ".join(header) + " | average |",
+               "| --- |" + " --- |" * (len(keys) + 1)]
+        for label, b in rows:
+            rates = [b[axis][k]["success_rate"] for k in keys]
+            md.append(f"| {label} | " + " | ".join(cell(b[axis][k]) for k in keys) +
+                      f" | {pct(statistics.fmean(rates))} |")
+    md.append("")
+    return md
+
+
+def eval_figure(out, e, ev, names):
+    base = ev["variants"][names[0]["name"]]["pooled"]
+    if len(base["azimuths"]) > 1:
+        axis, groups = "azimuths", list(base["azimuths"])
+        labels = [f"{g} deg" for g in groups]
+    elif len(base["perturbations"]) > 1:
+        axis, groups = "perturbations", list(base["perturbations"])
+        labels = [f"level {g}" for g in groups]
+    else:
+        axis = "splits"
+        groups = [s for s in SPLITS if base["splits"][s]["episodes"]]
+        labels = [SHORT_SPLIT_NAMES[g] for g in groups]
+    series = []
+    for v in names:
+        b = ev["variants"][v["name"]]["pooled"][axis]
+        series.append((ev["variants"][v["name"]]["label"],
+                       [(b[g]["success_rate"], *b[g]["wilson95"]) if g in b else (None, 0, 0)
+                        for g in groups]))
+    return bar_chart(out / f"bars_{e['name']}.png", f"{e['name']}: success rate, 95% Wilson interval",
+                     labels, series)
+
+
+def cost_markdown(result, st):
+    md = ["## Cost", ""]
+    md.append("Wall time of the stages (as first run, cached ones included): " + ", ".join(
+        f"{k} {v / 60:.1f} min" for k, v in result["wall_s"].items()) + ".")
+    sps, inf = {}, {}
+    for ev in result["evals"].values():
+        for name, ent in ev["variants"].items():
+            for r in ent["per_seed"].values():
+                if r["train"].get("samples_per_s"):
+                    sps.setdefault(name, set()).add(r["train"]["samples_per_s"])
+                if r["serve"].get("infer_ms_p50"):
+                    inf.setdefault(name, []).append(r["serve"]["infer_ms_p50"])
+    if sps:
+        md.append("Training samples/s: " + "; ".join(
+            f"{n} {min(v)}–{max(v)}" for n, v in sps.items()) + ".")
+    if inf:
+        md.append("Server inference per query (preprocessing + forward, median): " + "; ".join(
+            f"{n} {min(v):.2f}–{max(v):.2f} ms" for n, v in inf.items()) + ".")
+    md += ["", "Figures: `bars_<eval>.png` (success with intervals), "
+           "`heatmap_<eval>_<variant>_<azimuth>.png` (pooled over seeds), "
+           "`compare_<eval>_<b>_minus_<a>_<azimuth>.png`; every number in `summary.json`."]
+    return md

@@ -1,0 +1,117 @@
+"""scripts/experiments/run.py: every study file under experiments/ runs end to end with --quick
+(real demos, training, a served checkpoint, evaluation, summary), and the stage cache redoes
+only what changed. Run with /usr/bin/python3 -m pytest (needs python3-torch and the binary)."""
+
+import json
+import os
+import pathlib
+import subprocess
+
+import pytest
+
+pytest.importorskip("torch", reason="python3-torch is not installed")
+
+ROOT = pathlib.Path(os.environ.get("AXISBENCH_ROOT") or pathlib.Path(__file__).resolve().parents[2])
+BINARY = os.environ.get("AXISBENCH_BINARY", str(ROOT / "build/src/app/axisbench"))
+RUN = ROOT / "scripts" / "experiments" / "run.py"
+STUDIES = sorted((ROOT / "experiments").glob("*.json"))
+RUN_TIMEOUT_S = 900
+WILSON_SLACK = 1e-12  # a rate lies inside its own interval, up to rounding
+
+
+def run(study, out, cache, *extra, check=True):
+    proc = subprocess.run(["/usr/bin/python3", str(RUN), str(study), "--quick", "--out", str(out),
+                           "--cache", str(cache), "--binary", BINARY, *map(str, extra)],
+                          capture_output=True, text=True, timeout=RUN_TIMEOUT_S,
+                          env={**os.environ, "AXISBENCH_ROOT": str(ROOT)})
+    if check:
+        assert proc.returncode == 0, f"{study.name}:\n{proc.stdout}\n{proc.stderr}"
+    return proc
+
+
+def ran(out):
+    return sorted(s["name"] for s in json.loads((out / "stages.json").read_text()) if s["ran"])
+
+
+@pytest.fixture(scope="module")
+def quick_runs(tmp_path_factory):
+    """Each study run once with --quick: {study stem: (out, cache, stdout)}."""
+    if not pathlib.Path(BINARY).exists():
+        pytest.fail(f"no axisbench binary at {BINARY}: build it (scripts/build.sh)")
+    results = {}
+    for study in STUDIES:
+        tmp = tmp_path_factory.mktemp(study.stem)
+        proc = run(study, tmp / "out", tmp / "cache")
+        results[study.stem] = (tmp / "out", tmp / "cache", proc.stdout)
+    return results
+
+
+def test_there_are_studies():
+    assert any(s.stem == "novel_position" for s in STUDIES)
+
+
+@pytest.mark.parametrize("study", STUDIES, ids=lambda p: p.stem)
+def test_study_runs_quick_and_summarises_every_variant(study, quick_runs):
+    out, _, stdout = quick_runs[study.stem]
+    spec = json.loads(study.read_text())
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["quick"] is True
+    assert summary["seeds"] == spec["quick"].get("seeds", spec["seeds"])
+    md = (out / "summary.md").read_text()
+    for e in spec["evals"]:
+        ev = summary["evals"][e["name"]]
+        wanted = e.get("variants", [v["name"] for v in spec["variants"]])
+        assert sorted(ev["variants"]) == sorted(wanted)
+        for name, entry in ev["variants"].items():
+            assert entry["label"] in md
+            assert sorted(entry["per_seed"]) == sorted(map(str, summary["seeds"]))
+            pooled = entry["pooled"]["splits"]["overall"]
+            per_seed_n = sum(r["splits"]["overall"]["episodes"] + r["splits"]["overall"]["errors"]
+                             for r in entry["per_seed"].values())
+            assert pooled["episodes"] + pooled["errors"] == per_seed_n > 0
+            lo, hi = pooled["wilson95"]
+            assert lo - WILSON_SLACK <= pooled["success_rate"] <= hi + WILSON_SLACK
+            assert pooled["successes"] == sum(r["splits"]["overall"]["successes"]
+                                              for r in entry["per_seed"].values())
+            split_n = (entry["pooled"]["splits"]["in_distribution"]["episodes"] +
+                       entry["pooled"]["splits"]["novel"]["episodes"])
+            assert split_n == pooled["episodes"]
+    for fig in summary["figures"]:
+        assert (out / fig).stat().st_size > 0, fig
+    # one progress line per stage, with a rate and an ETA for the stages that ran
+    stage_lines = [l for l in stdout.splitlines() if l.startswith("[")]
+    assert len(stage_lines) == len(summary["stages"])
+    assert all("ETA" in l for l, s in zip(stage_lines, summary["stages"]) if s["ran"])
+
+
+def test_a_second_run_does_no_work(quick_runs):
+    out, cache, _ = quick_runs["novel_position"]
+    first = json.loads((out / "summary.json").read_text())
+    proc = run(ROOT / "experiments" / "novel_position.json", out, cache)
+    assert ran(out) == [], proc.stdout
+    again = json.loads((out / "summary.json").read_text())
+    assert again["evals"] == first["evals"]
+
+
+def test_changing_one_variant_reruns_only_that_variant(quick_runs, tmp_path):
+    out, cache, _ = quick_runs["novel_position"]
+    spec = json.loads((ROOT / "experiments" / "novel_position.json").read_text())
+    changed = next(v for v in spec["variants"] if v["name"] == "axis_cue")
+    changed.setdefault("train", {})["shift"] = 2  # not a key the quick patch sets
+    study = tmp_path / "novel_position.json"
+    study.write_text(json.dumps(spec))
+    run(study, out, cache)
+    seeds = spec["quick"]["seeds"]
+    assert ran(out) == sorted([f"train axis_cue seed {s}" for s in seeds] +
+                              [f"eval novel axis_cue seed {s}" for s in seeds])
+
+
+def test_a_bad_study_key_is_named(tmp_path):
+    spec = json.loads((ROOT / "experiments" / "novel_position.json").read_text())
+    spec["variants"][0]["cuez"] = []
+    study = tmp_path / "bad.json"
+    study.write_text(json.dumps(spec))
+    proc = run(study, tmp_path / "out", tmp_path / "cache", check=False)
+    assert proc.returncode == 2
+    assert "variants[0]: unknown key 'cuez'" in proc.stderr
+    assert not (tmp_path / "out").exists()
