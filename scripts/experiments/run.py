@@ -222,9 +222,11 @@ class Runner:
         m = stage.meta
         sweep_file = stage.dir / "sweep.json"
         sweep_file.write_text(json.dumps(m["sweep"], indent=1))
+        cues = []
         if m["seed"] is None:
             server_args = m["server"]
         else:
+            cues = next(v for v in self.study["variants"] if v["name"] == m["variant"])["cues"]
             server_args = ["--policy", "bc", "--checkpoint",
                            str(self.models[(m["variant"], m["seed"])].dir / "model.pt")]
         serve_log = stage.dir / "serve.log"
@@ -232,7 +234,8 @@ class Runner:
         with Server(server_args, serve_log) as server:
             run_logged([self.binary, "eval", "--task", m["task"], "--sweep", sweep_file,
                         "--policy", server.url, "--out", stage.dir / "run",
-                        "--workers", self.workers, "--quiet"], stage.dir / "log.txt")
+                        "--workers", self.workers, "--quiet"] +
+                       (["--cues", ",".join(cues)] if cues else []), stage.dir / "log.txt")
         return {"serve": summarize.serve_facts(serve_log)}
 
     # ---- execution ----
