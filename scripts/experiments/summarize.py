@@ -203,7 +203,7 @@ def write(st, runner, out, binary):
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     for old in list(out.glob("*.png")) + [out / n for n in ("summary.md", "summary.json",
-                                                           "stages.json")]:
+                                                           "summary.html", "stages.json")]:
         old.unlink(missing_ok=True)
     reports = runner.cache / "reports"
     seeds = st["seeds"]
@@ -274,7 +274,6 @@ def write(st, runner, out, binary):
         result["evals"][e["name"]] = ev
         md += eval_markdown(e, ev, names, seeds, st)
         result["figures"].append(eval_figure(out, e, ev, names))
-        md += [f"![{e['label']}]({result['figures'][-1]})", ""]
 
     result["stages"] = [{"kind": s.kind, "name": s.name, "key": s.key, "ran": s.ran,
                          "wall_s": s.wall_s} for s in runner.stages]
@@ -283,9 +282,31 @@ def write(st, runner, out, binary):
         wall[s.kind] = wall.get(s.kind, 0.0) + (s.wall_s or 0.0)
     result["wall_s"] = wall
     md += cost_markdown(result, st)
+    md += ["", "## Figures", ""]
+    for fig in result["figures"]:
+        md += [f"![{figure_caption(fig, st)}]({fig})", ""]
     (out / "summary.json").write_text(json.dumps(result, indent=1) + "\n")
     (out / "stages.json").write_text(json.dumps(result["stages"], indent=1) + "\n")
-    (out / "summary.md").write_text("\n".join(md) + "\n")
+    (out / "summary.md").write_text("\n".join(md))
+    subprocess.run([binary, "page", str(out / "summary.md"), "--out", str(out / "summary.html")],
+                   check=True, stdout=subprocess.DEVNULL)
+
+
+def figure_caption(fig, st):
+    """A caption for one of the figures write() makes (their names say what they show)."""
+    labels = {v["name"]: v["label"] for v in st["variants"]}
+    evals = {e["name"]: e["label"] for e in st["evals"]}
+    stem = fig[:-len(".png")]
+    kind, rest = stem.split("_", 1)
+    if kind == "bars":
+        return f"{evals.get(rest, rest)}: success per variant with 95% Wilson intervals"
+    ev = next(n for n in sorted(evals, key=len, reverse=True) if rest.startswith(n + "_"))
+    rest = rest[len(ev) + 1:]
+    rest, azimuth = rest.rsplit("_", 1)
+    if kind == "compare":
+        b, a = rest.split("_minus_")
+        return f"{evals[ev]}, azimuth {azimuth}°: {labels[b]} minus {labels[a]}, pooled over seeds"
+    return f"{evals[ev]}, azimuth {azimuth}°: success per cell, {labels[rest]}, pooled over seeds"
 
 
 def eval_markdown(e, ev, names, seeds, st):
