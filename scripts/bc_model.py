@@ -16,9 +16,11 @@ jumps between +pi and -pi about the same axis, the matrix does not) and the fing
 (2). Output: a chunk of `chunk` 7-D actions, normalised by the training set's mean and std.
 
 Network, per view: four 3x3/5x5 convolutions (stride 2, 1, 2, 1) with GroupNorm and ReLU, then
-a spatial softmax (the expected image coordinates of each feature map: keypoints that locate
-things, as in Levine et al. 2016 and robomimic); the keypoints of all views and the state go
-through a two-layer MLP.
+one of two encoders (config `encoder`): `spatial_softmax` (the default; the expected image
+coordinates of each feature map: keypoints that locate things, as in Levine et al. 2016 and
+robomimic) or `pooled` (global average pooling of the last feature maps, as the pooled
+backbones of VLAs do: where things are survives only in what the features learned to encode).
+The features of all views and the state go through the same two-layer MLP.
 
 Runs with Debian's /usr/bin/python3 (python3-torch, python3-opencv, numpy).
 """
@@ -206,23 +208,35 @@ class SpatialSoftmax(nn.Module):
         return (attention @ self.pos).reshape(n, 2 * c)
 
 
+ENCODERS = ("spatial_softmax", "pooled")
+
+
 class ViewEncoder(nn.Module):
-    def __init__(self, in_channels: int, channels, image_size: int):
+    def __init__(self, in_channels: int, channels, image_size: int, encoder="spatial_softmax"):
         super().__init__()
+        if encoder not in ENCODERS:
+            raise ValueError(f"encoder {encoder!r}: expected one of {', '.join(ENCODERS)}")
         c1, c2, c3, c4 = channels
         layers = []
         for cin, cout, k, s in ((in_channels, c1, 5, 2), (c1, c2, 3, 1), (c2, c3, 3, 2),
                                 (c3, c4, 3, 1)):
             layers += [nn.Conv2d(cin, cout, k, stride=s, padding=k // 2),
                        nn.GroupNorm(min(8, cout), cout), nn.ReLU(inplace=True)]
-        self.conv = nn.Sequential(*layers[:-2])  # the keypoint maps: no norm, no ReLU
-        side = (image_size + 1) // 2
-        side = (side + 1) // 2
-        self.keypoints = SpatialSoftmax(side, side)
-        self.out_dim = 2 * c4
+        if encoder == "spatial_softmax":
+            self.conv = nn.Sequential(*layers[:-2])  # the keypoint maps: no norm, no ReLU
+            side = (image_size + 1) // 2
+            side = (side + 1) // 2
+            self.keypoints = SpatialSoftmax(side, side)  # name kept: checkpoints' key
+            self.out_dim = 2 * c4
+        else:
+            self.conv = nn.Sequential(*layers)
+            self.pool = nn.AdaptiveAvgPool2d(1)
+            self.out_dim = c4
+        self.encoder = encoder
 
     def forward(self, x):
-        return self.keypoints(self.conv(x))
+        x = self.conv(x)
+        return self.keypoints(x) if self.encoder == "spatial_softmax" else self.pool(x).flatten(1)
 
 
 class BCNet(nn.Module):
@@ -232,7 +246,8 @@ class BCNet(nn.Module):
         super().__init__()
         self.config = dict(config)
         self.encoders = nn.ModuleList(
-            ViewEncoder(view_channels(config), config["channels"], config["image_size"])
+            ViewEncoder(view_channels(config), config["channels"], config["image_size"],
+                        config.get("encoder", "spatial_softmax"))
             for _ in config["views"])
         features = sum(e.out_dim for e in self.encoders) + STATE_DIM
         hidden = config["hidden"]

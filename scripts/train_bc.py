@@ -3,7 +3,7 @@
 
     train_bc.py demos.hdf5 --out policy.pt [--cues NAME,...] [--cue] [--views front,wrist]
         [--image-size 96] [--chunk 1] [--epochs 10] [--batch-size 64] [--lr 1e-3] [--seed 0]
-        [--shift 4] [--cache DIR]
+        [--shift 4] [--encoder spatial_softmax|pooled] [--cache DIR]
 
 Reads every data/demo_k (scripts/inspect_demos.py documents the layout): the RGB of each view
 in --views (front = obs/agentview_rgb, wrist = obs/eye_in_hand_rgb), with --cues each named
@@ -187,6 +187,8 @@ def parse_args(argv=None):
     p.add_argument("--chunk", type=int, default=1, help="actions predicted per query (H)")
     p.add_argument("--channels", default="16,32,32,32", help="the four convolutions' widths")
     p.add_argument("--hidden", type=int, default=256, help="MLP width")
+    p.add_argument("--encoder", choices=bc_model.ENCODERS, default="spatial_softmax",
+                   help="image encoder: spatial-softmax keypoints, or global average pooling")
     p.add_argument("--epochs", type=int, default=10)
     p.add_argument("--batch-size", type=int, default=64)
     p.add_argument("--lr", type=float, default=1e-3)
@@ -220,7 +222,8 @@ def parse_args(argv=None):
     except ValueError as e:
         p.error(f"--cues: {e}")
     args.config = {"views": views, "cues": cues, "image_size": args.image_size,
-                   "chunk": args.chunk, "channels": channels, "hidden": args.hidden}
+                   "chunk": args.chunk, "channels": channels, "hidden": args.hidden,
+                   "encoder": args.encoder}
     return args
 
 
@@ -236,7 +239,8 @@ def main(argv=None):
     load_s = time.monotonic() - t0
     cue_names = ",".join(c["name"] for c in config["cues"])
     print(f"train_bc: {data['demos']} demos, {n} samples, views {','.join(config['views'])}"
-          f"{' + cues ' + cue_names if cue_names else ''}, {config['image_size']}px, loaded in "
+          f"{' + cues ' + cue_names if cue_names else ''}, {config['image_size']}px, "
+          f"{config['encoder']} encoder, loaded in "
           f"{load_s:.1f} s", flush=True)
 
     stats = normalisation(data)

@@ -74,6 +74,40 @@ def test_checkpoint_holds_config_stats_and_reloads_to_identical_outputs(trained)
                           probe["actions"])
 
 
+def test_pooled_encoder_trains_records_itself_and_reloads_exactly(trained, tmp_path):
+    demos, _ = trained
+    ckpt = tmp_path / "pooled.pt"
+    proc = run([PY, SCRIPTS / "train_bc.py", demos, "--out", ckpt, "--encoder", "pooled",
+                "--epochs", 1, "--image-size", IMAGE_SIZE, "--batch-size", 16, "--seed", 1])
+    assert "pooled encoder" in proc.stdout
+    predictor = bc_model.Predictor(ckpt)
+    assert predictor.config["encoder"] == "pooled"
+    channels = predictor.config["channels"]
+    # Pooled features: one per map of the last convolution (spatial softmax gives x and y).
+    assert [e.out_dim for e in predictor.model.encoders] == [channels[-1]] * 2
+    probe = predictor.checkpoint["probe"]
+    assert np.array_equal(predictor.predict(probe["views"], probe["state"]), probe["actions"])
+
+
+def test_pooled_features_are_the_spatial_mean_and_ignore_where_things_are():
+    torch.manual_seed(0)
+    encoder = bc_model.ViewEncoder(3, [4, 4, 4, 4], IMAGE_SIZE, "pooled").eval()
+    x = torch.rand(2, 3, IMAGE_SIZE, IMAGE_SIZE)
+    with torch.no_grad():
+        maps = encoder.conv(x)
+        features = encoder(x)
+        shuffled = maps.flatten(2)[:, :, torch.randperm(maps.shape[2] * maps.shape[3])]
+        pooled_shuffled = encoder.pool(shuffled.reshape(maps.shape)).flatten(1)
+    torch.testing.assert_close(features, maps.mean(dim=(2, 3)))
+    torch.testing.assert_close(pooled_shuffled, features)  # a permutation of the cells: same
+    softmax = bc_model.ViewEncoder(3, [4, 4, 4, 4], IMAGE_SIZE, "spatial_softmax").eval()
+    with torch.no_grad():
+        keypoints = softmax(x)
+    assert keypoints.shape == (2, 8) and keypoints.abs().max() <= 1.0  # image coordinates
+    with pytest.raises(ValueError, match="encoder 'mean'"):
+        bc_model.ViewEncoder(3, [4, 4, 4, 4], IMAGE_SIZE, "mean")
+
+
 def test_observation_preprocessing_matches_training(trained):
     """A policy observation (256² images, state with axis-angle) goes through the same
     resizing and state features as the HDF5 samples."""
