@@ -13,7 +13,9 @@ import pathlib
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 STUDY_KEYS = {"name", "title", "question", "datasets", "train", "variants", "seeds", "evals",
-              "references", "compare", "quick", "notes"}
+              "references", "compare", "plots", "quick", "notes"}
+PLOT_KEYS = {"name", "title", "eval", "split", "x_label", "series"}
+SPLITS = ("in_distribution", "novel", "novel_interior", "novel_exterior", "overall")
 DATASET_KEYS = {"task", "episodes", "seed", "azimuths", "cues", "workers"}
 TRAIN_KEYS = {"epochs", "image_size", "batch_size", "lr", "weight_decay", "chunk", "channels",
               "hidden", "shift", "encoder", "threads"}
@@ -181,6 +183,24 @@ def load_study(path, quick=False):
     for i, pair in enumerate(study["compare"]):
         if not (isinstance(pair, list) and len(pair) == 2 and all(p in variant_names for p in pair)):
             raise StudyError(f"{w}: compare[{i}]: expected [variant, variant] of known variants")
+    study.setdefault("plots", [])
+    for i, pl in enumerate(study["plots"]):
+        where = f"{w}: plots[{i}]"
+        _check_keys(pl, PLOT_KEYS, where, required=("name", "eval", "series"))
+        pl.setdefault("title", pl["name"])
+        pl.setdefault("split", "novel")
+        pl.setdefault("x_label", "")
+        if pl["eval"] not in eval_names:
+            raise StudyError(f"{where}.eval: no eval named '{pl['eval']}'")
+        if pl["split"] not in SPLITS:
+            raise StudyError(f"{where}.split: one of {', '.join(SPLITS)}")
+        for j, se in enumerate(pl["series"]):
+            _check_keys(se, {"label", "points"}, f"{where}.series[{j}]", required=("label", "points"))
+            for pt in se["points"]:
+                if not (isinstance(pt, list) and len(pt) == 2 and pt[0] in variant_names):
+                    raise StudyError(f"{where}.series[{j}].points: expected [variant, x] of "
+                                     f"known variants, got {pt!r}")
+    _names(study["plots"], f"{w}: plots")
     study["quick_mode"] = bool(quick)
     study["file"] = str(path)
     return study

@@ -22,7 +22,7 @@ import numpy as np
 import study as study_mod
 
 Z95 = 1.959963984540054
-SPLITS = ("in_distribution", "novel", "novel_interior", "novel_exterior", "overall")
+SPLITS = study_mod.SPLITS
 SPLIT_NAMES = {"in_distribution": "in training regions", "novel": "novel positions",
                "novel_interior": "novel, between the regions",
                "novel_exterior": "novel, beyond the regions", "overall": "overall"}
@@ -190,6 +190,69 @@ def bar_chart(path, title, groups, series):
     return path.name
 
 
+def plot_points(pl, ev):
+    """[(label, [(x, counts) ...]) ...] of a plot; x in the order the study lists them."""
+    return [(se["label"], [(x, ev["variants"][v]["pooled"]["splits"][pl["split"]])
+                           for v, x in se["points"]]) for se in pl["series"]]
+
+
+def line_plot(out, pl, ev):
+    """Success (pooled over seeds) against the plot's x values, one line per series, 95% Wilson
+    whiskers; x values equally spaced in the order given (e.g. 25, 50, 100, 200 demos)."""
+    series = plot_points(pl, ev)
+    xs = []
+    for _, pts in series:
+        for x, _ in pts:
+            if x not in xs:
+                xs.append(x)
+    colours = [(90, 90, 90), (40, 110, 220), (40, 160, 60), (200, 120, 30), (150, 60, 170)]
+    w, h, left, right, top, bottom = 560, 380, 60, 20, 40, 90
+    img = np.full((h, w, 3), 255, np.uint8)
+    font = cv2.FONT_HERSHEY_SIMPLEX
+    pw, ph = w - left - right, h - top - bottom
+    cv2.putText(img, pl["title"][:70], (8, 22), font, 0.5, (0, 0, 0), 1, cv2.LINE_AA)
+    for t in range(0, 101, 25):
+        y = top + ph - int(ph * t / 100)
+        cv2.line(img, (left, y), (w - right, y), (225, 225, 225), 1)
+        cv2.putText(img, f"{t}%", (14, y + 4), font, 0.38, (60, 60, 60), 1, cv2.LINE_AA)
+    xpix = {x: left + int(pw * (i + 0.5) / len(xs)) for i, x in enumerate(xs)}
+    for x in xs:
+        cv2.putText(img, str(x), (xpix[x] - 10, top + ph + 18), font, 0.4, (0, 0, 0), 1, cv2.LINE_AA)
+    cv2.putText(img, pl["x_label"][:60], (left, top + ph + 38), font, 0.4, (0, 0, 0), 1, cv2.LINE_AA)
+    for s, (label, pts) in enumerate(series):
+        bgr = colours[s % len(colours)][::-1]
+        off = (s - (len(series) - 1) / 2) * 5  # whiskers side by side
+        prev = None
+        for x, c in pts:
+            px = int(xpix[x] + off)
+            y = top + ph - int(round(ph * c["success_rate"]))
+            lo, hi = (top + ph - int(round(ph * v)) for v in c["wilson95"])
+            cv2.line(img, (px, lo), (px, hi), bgr, 1)
+            cv2.circle(img, (px, y), 4, bgr, -1, cv2.LINE_AA)
+            if prev:
+                cv2.line(img, prev, (px, y), bgr, 2, cv2.LINE_AA)
+            prev = (px, y)
+        ly = h - 34 + 14 * (s // 2)
+        lx = left + (s % 2) * 250
+        cv2.rectangle(img, (lx, ly - 9), (lx + 12, ly + 1), bgr, -1)
+        cv2.putText(img, label[:36], (lx + 16, ly), font, 0.38, (0, 0, 0), 1, cv2.LINE_AA)
+    cv2.line(img, (left, top + ph), (w - right, top + ph), (0, 0, 0), 1)
+    path = out / f"plot_{pl['name']}.png"
+    cv2.imwrite(str(path), img)
+    return path.name
+
+
+def plot_markdown(pl, ev):
+    series = plot_points(pl, ev)
+    xs = [x for x, _ in series[0][1]]
+    md = [f"## {pl['title']}", "", f"{SPLIT_NAMES[pl['split']]}, pooled over seeds "
+          f"(x: {pl['x_label'] or 'as listed'}):", "",
+          "| series | " + " | ".join(str(x) for x in xs) + " |", "| --- |" + " --- |" * len(xs)]
+    for label, pts in series:
+        md.append(f"| {label} | " + " | ".join(cell(c) for _, c in pts) + " |")
+    return md + [""]
+
+
 def pct(x):
     return f"{100 * x:.1f}%"
 
@@ -275,6 +338,10 @@ def write(st, runner, out, binary):
         md += eval_markdown(e, ev, names, seeds, st)
         result["figures"].append(eval_figure(out, e, ev, names))
 
+    for pl in st["plots"]:
+        result["figures"].append(line_plot(out, pl, result["evals"][pl["eval"]]))
+        md += plot_markdown(pl, result["evals"][pl["eval"]])
+
     result["stages"] = [{"kind": s.kind, "name": s.name, "key": s.key, "ran": s.ran,
                          "wall_s": s.wall_s} for s in runner.stages]
     wall = {}
@@ -298,6 +365,8 @@ def figure_caption(fig, st):
     evals = {e["name"]: e["label"] for e in st["evals"]}
     stem = fig[:-len(".png")]
     kind, rest = stem.split("_", 1)
+    if kind == "plot":
+        return next(p["title"] for p in st["plots"] if p["name"] == rest)
     if kind == "bars":
         return f"{evals.get(rest, rest)}: success per variant with 95% Wilson intervals"
     ev = next(n for n in sorted(evals, key=len, reverse=True) if rest.startswith(n + "_"))
