@@ -24,7 +24,6 @@ namespace {
 
 namespace fs = std::filesystem;
 constexpr const char* kEpisodesFile = "episodes.jsonl";
-constexpr int kWorkerStopped = 3;  // worker exit code: too many errors in a row
 
 core::Json EpisodeRecord(const SweepSpec& sweep, const EpisodeSpec& e, const EpisodeStats& s) {
   const auto& p = sweep.perturbations[e.perturbation];
@@ -90,15 +89,36 @@ struct WorkerResult {
   std::string reason;
 };
 
+policy::ClientOptions ClientOptionsOf(const EvalOptions& o) {
+  policy::ClientOptions client;
+  client.connect_timeout_s = o.connect_timeout_s;
+  client.request_timeout_s = o.request_timeout_s;
+  return client;
+}
+
+// Connects to the policy server; when it cannot be reached, the message says so, names the
+// url and the option that sets how long to wait (the parent's probe and each worker use it).
+template <typename Client>
+std::unique_ptr<Client> Connect(const EvalOptions& o) {
+  try {
+    return std::make_unique<Client>(o.policy_url, ClientOptionsOf(o));
+  } catch (const InputError&) {
+    throw;  // the server answered with something that is not metadata: its message says so
+  } catch (const Error& e) {
+    char waited[32];
+    std::snprintf(waited, sizeof waited, "%g", o.connect_timeout_s);
+    throw Error("cannot reach the policy server at " + o.policy_url + " (waited --connect-timeout " +
+                waited + " s; is it running?): " + e.what());
+  }
+}
+
 // Runs `todo` (episode indices) in this process.
 WorkerResult RunWorker(const EvalOptions& o, const task::TaskSpec& task, const SweepSpec& sweep,
                        const std::vector<int>& todo) {
   WorkerResult r;
   if (todo.empty()) return r;
-  policy::ClientOptions client;
-  client.connect_timeout_s = o.connect_timeout_s;
-  client.request_timeout_s = o.request_timeout_s;
-  policy::RemotePolicy remote(o.policy_url, client);
+  const std::unique_ptr<policy::Policy> policy =
+      o.in_process_policy ? o.in_process_policy() : Connect<policy::RemotePolicy>(o);
   std::unique_ptr<sim::World> world;
   std::unique_ptr<Observer> observer;
   EpisodeOptions eo;
@@ -126,7 +146,7 @@ WorkerResult RunWorker(const EvalOptions& o, const task::TaskSpec& task, const S
         video->Add(tile);
       };
     }
-    const EpisodeStats s = RunEpisode(*world, *observer, remote, task, eo, record);
+    const EpisodeStats s = RunEpisode(*world, *observer, *policy, task, eo, record);
     if (video && video->frames() > 0 &&
         (o.video == EvalOptions::Video::kAll || !s.success)) {
       video->Close();
@@ -173,31 +193,66 @@ std::vector<core::Json> ReadEpisodes(const fs::path& dir) {
   return out;
 }
 
-EvalSummary RunEvaluation(const EvalOptions& o) {
+namespace {
+
+// What can be checked before anything is written or any worker starts, so that a wrong
+// command line creates nothing.
+void ValidateOptions(const EvalOptions& o) {
   if (o.workers < 1) throw InputError("--workers must be at least 1");
-  if (o.policy_url.empty()) throw InputError("--policy: a ws://HOST:PORT address is required");
+  if (!o.in_process_policy) {
+    if (o.policy_url.empty()) throw InputError("--policy: a ws://HOST:PORT address is required");
+    policy::ParseWebsocketUrl(o.policy_url, "--policy");
+  }
+  if (!(o.connect_timeout_s > 0)) throw InputError("--connect-timeout must be positive");
+  if (!(o.request_timeout_s > 0)) throw InputError("--request-timeout must be positive");
+  if (o.limit < -1) throw InputError("--limit must be 0 or more");
+  if (o.out.empty()) throw InputError("--out: a run directory is required");
+  if (fs::exists(o.out) && !fs::is_directory(o.out)) {
+    throw InputError("--out \"" + o.out.string() + "\": exists and is not a directory");
+  }
+}
+
+// The indices a previous run finished without an error (read only; PrepareResume rewrites).
+std::set<int> FinishedEpisodes(const fs::path& dir) {
+  std::set<int> done;
+  for (const auto& rec : ReadEpisodes(dir)) {
+    if (rec["error"].is_null()) done.insert(rec["index"].get<int>());
+  }
+  return done;
+}
+
+}  // namespace
+
+EvalSummary RunEvaluation(const EvalOptions& o) {
+  ValidateOptions(o);
   const task::TaskSpec task = task::LoadTask(o.task);
   SweepSpec sweep = LoadSweep(o.sweep);
   sweep.observation.privileged = sweep.observation.privileged || o.privileged;
-  fs::create_directories(o.out);
-  const std::set<int> done = PrepareResume(o.out);
   EnumerateEpisode(task, sweep, 0);  // validates the grid object before any work
 
   EvalSummary summary;
   std::vector<int> todo;
-  for (int i = 0; i < EpisodeCount(sweep); ++i) {
-    if (!o.shard.Contains(i)) continue;
-    ++summary.total;
-    if (done.count(i)) {
-      ++summary.already_done;
-    } else if (o.limit < 0 || static_cast<int>(todo.size()) < o.limit) {
-      todo.push_back(i);
+  {
+    const std::set<int> finished = FinishedEpisodes(o.out);
+    for (int i = 0; i < EpisodeCount(sweep); ++i) {
+      if (!o.shard.Contains(i)) continue;
+      ++summary.total;
+      if (finished.count(i)) {
+        ++summary.already_done;
+      } else if (o.limit < 0 || static_cast<int>(todo.size()) < o.limit) {
+        todo.push_back(i);
+      }
     }
   }
+  // The server must answer before the run directory is touched. The probe's connection is
+  // closed before any worker forks: no socket or I/O state crosses a fork.
+  if (!todo.empty() && !o.in_process_policy) Connect<policy::PolicyClient>(o)->Close();
+  fs::create_directories(o.out);
+  const std::set<int> done = PrepareResume(o.out);
   core::Json config = {{"task", task.name},
                        {"task_file", o.task.string()},
                        {"sweep", SweepToJson(sweep)},
-                       {"policy", o.policy_url},
+                       {"policy", o.in_process_policy ? "in-process" : o.policy_url},
                        {"shard", std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count)},
                        {"workers", o.workers}};
   core::WriteJsonFile(o.out / "config.json", config);
@@ -237,28 +292,34 @@ EvalSummary RunEvaluation(const EvalOptions& o) {
     line.Print(text, final);
   };
 
-  // Each worker process takes every n-th episode of the list.
+  // Each worker process takes every n-th episode of the list. A worker that fails says why
+  // through `worker_errors`, not on stderr: the parent makes it the last line.
   const int n = std::min<int>(o.workers, static_cast<int>(todo.size()));
+  std::vector<std::string> worker_errors;
   const std::vector<int> codes = RunWorkers(
       n, "eval",
       [&](int k) {
         std::vector<int> mine;
         for (size_t i = k; i < todo.size(); i += n) mine.push_back(todo[i]);
         const WorkerResult r = RunWorker(o, task, sweep, mine);
-        if (!r.stopped) return 0;
-        std::fprintf(stderr, "\neval worker %d: stopping: %s\n", k, r.reason.c_str());
-        return kWorkerStopped;
+        if (r.stopped) throw Error(r.reason);
+        return 0;
       },
-      [&] { progress(false); });
+      [&] { progress(false); }, &worker_errors);
   progress(true);
   WorkerResult total;
-  for (int c : codes) {
-    if (c == 0) continue;
+  int failed = 0;
+  for (size_t k = 0; k < codes.size(); ++k) {
+    if (codes[k] == 0) continue;
+    if (failed++ > 0) continue;  // the first failure is the message; the others are counted
     total.stopped = true;
-    total.reason = c == kWorkerStopped
-                       ? "a worker met too many errors in a row (see its message above)"
-                       : "a worker failed (see its message above)";
+    total.reason = "worker " + std::to_string(k) + ": " +
+                   (codes[k] < 0                  ? std::string("was killed by a signal")
+                    : worker_errors[k].empty() ? "exited with code " + std::to_string(codes[k])
+                                               : worker_errors[k]);
   }
+  if (failed == 2) total.reason += " (another worker failed too)";
+  if (failed > 2) total.reason += " (" + std::to_string(failed - 1) + " other workers failed too)";
   for (const auto& rec : ReadEpisodes(o.out)) {
     if (!done.count(rec["index"].get<int>())) {
       ++total.ran;
@@ -270,7 +331,8 @@ EvalSummary RunEvaluation(const EvalOptions& o) {
   summary.stopped = total.stopped;
   summary.stop_reason = total.reason;
   for (const auto& rec : ReadEpisodes(o.out)) summary.successes += rec["success"].get<bool>();
-  WriteReport({o.out}, o.out, &task);
+  // A run that recorded nothing has no report; its error says why.
+  if (!summary.stopped || fs::exists(episodes)) WriteReport({o.out}, o.out, &task);
   if (summary.stopped) {
     throw Error("eval stopped early: " + summary.stop_reason + "; " + std::to_string(summary.ran) +
                 " episodes recorded; rerun with the same --out to finish");

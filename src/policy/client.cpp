@@ -46,9 +46,9 @@ bool IsRetryable(const beast::error_code& ec) {
 
 }  // namespace
 
-WebsocketUrl ParseWebsocketUrl(std::string_view url) {
+WebsocketUrl ParseWebsocketUrl(std::string_view url, std::string_view name) {
   const auto fail = [&](const std::string& what) -> void {
-    throw InputError("policy url \"" + std::string(url) + "\": " + what);
+    throw InputError(std::string(name) + " \"" + std::string(url) + "\": " + what);
   };
   if (url.starts_with("wss://")) fail("wss:// (TLS) is not supported, use ws://");
   if (!url.starts_with("ws://")) fail("expected ws://host[:port][/path]");

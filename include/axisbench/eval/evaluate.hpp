@@ -5,10 +5,13 @@
 // so an interrupted sweep loses nothing and every episode appears exactly once.
 
 #include <filesystem>
+#include <functional>
+#include <memory>
 #include <string>
 
 #include "axisbench/core/json.hpp"
 #include "axisbench/eval/sweep.hpp"
+#include "axisbench/policy/policy.hpp"
 
 namespace axisbench::eval {
 
@@ -25,6 +28,9 @@ struct EvalOptions {
   bool privileged = false;         // add privileged/* keys (overrides the sweep's setting)
   enum class Video { kNone, kFailures, kAll };
   Video video = Video::kNone;      // DIR/videos/episode_<index>.mp4: front | wrist | cues
+  // When set, each worker makes its policy with this (in its own process) instead of
+  // connecting to policy_url, which is then not used: benchmarks of the harness alone.
+  std::function<std::unique_ptr<policy::Policy>()> in_process_policy;
 };
 
 struct EvalSummary {
@@ -37,8 +43,14 @@ struct EvalSummary {
   std::string stop_reason;
 };
 
-// Runs the evaluation, then writes DIR/report.json and the heatmaps (WriteReport). Throws
-// InputError for bad task, sweep or options; Error when stopped early (after recording).
+// Runs the evaluation, then writes DIR/report.json and the heatmaps (WriteReport). Before it
+// writes anything or starts a worker it checks the options (the --policy url's form, timeouts,
+// --out), the task and the sweep, and connects to the server once (when there is anything to
+// run), so a wrong command line or an unreachable server leaves no run directory behind.
+// Throws InputError for bad task, sweep or options (the message names the flag and value);
+// Error "cannot reach the policy server at URL (waited --connect-timeout T s; ...): ..." when
+// no server answers; Error "eval stopped early: worker K: <its error>; ..." when a worker gave
+// up or failed (after recording what it finished and, if anything was recorded, the report).
 EvalSummary RunEvaluation(const EvalOptions& options);
 
 // The finished-episode records of a run directory (a truncated last line is ignored).

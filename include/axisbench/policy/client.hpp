@@ -46,8 +46,9 @@ struct WebsocketUrl {
   std::string port;
   std::string target;
 };
-// Throws InputError "policy url \"...\": ..." for another scheme or a malformed address.
-WebsocketUrl ParseWebsocketUrl(std::string_view url);
+// Throws InputError "<name> \"<url>\": ..." for another scheme or a malformed address (`name`
+// is what the user calls it, e.g. the flag that gave it).
+WebsocketUrl ParseWebsocketUrl(std::string_view url, std::string_view name = "policy url");
 
 // Time split of the last Infer(), in seconds.
 struct InferTiming {
