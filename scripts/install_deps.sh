@@ -18,6 +18,8 @@ packages=(
   libmsgpack-cxx-dev libboost-dev libcli11-dev
   # tests
   googletest libgtest-dev libgmock-dev
+  # fuzz test of the codec: libFuzzer with AddressSanitizer (scripts/fuzz.sh)
+  clang-14 libclang-rt-14-dev
   # python side (scripts and their tests run with /usr/bin/python3)
   python3 python3-numpy python3-msgpack python3-websockets python3-h5py python3-opencv
   python3-pytest python3-torch

@@ -271,6 +271,80 @@ Value ToValue(const msgpack::object& o, KeyPath& path) {
   path.Fail("unknown msgpack type " + std::to_string(static_cast<int>(o.type)));
 }
 
+// Walks the frame's msgpack structure without allocating and checks that it is one complete
+// object: every str/bin/ext length lies inside the frame, and at every container header the
+// objects still owed (this container's and every open one's) fit in the bytes left, since each
+// takes at least one byte. msgpack-c allocates a container's storage when it reads the header,
+// so without this a frame of S bytes could declare nested containers of S elements each and
+// make it allocate (depth x S x 24) bytes before noticing they are not there.
+void CheckStructure(std::span<const uint8_t> bytes, const KeyPath& path) {
+  const size_t size = bytes.size();
+  size_t pos = 0;
+  uint64_t owed = 1;  // objects still to read: the root
+  const auto truncated = [&] { path.Fail("truncated message (" + std::to_string(size) + " bytes)"); };
+  // The big-endian unsigned integer of `n` bytes at pos.
+  const auto uint_at = [&](size_t n) -> uint64_t {
+    if (size - pos < n) truncated();
+    uint64_t v = 0;
+    for (size_t i = 0; i < n; ++i) v = (v << 8) | bytes[pos + i];
+    pos += n;
+    return v;
+  };
+  const auto skip = [&](uint64_t n) {
+    if (size - pos < n) truncated();
+    pos += static_cast<size_t>(n);
+  };
+  const auto open = [&](uint64_t objects, const char* what, uint64_t declared, size_t at) {
+    owed += objects;
+    if (owed > size - pos) {
+      path.Fail("malformed msgpack: a declared size exceeds the message: " + std::string(what) +
+                " of " + std::to_string(declared) + " at byte " + std::to_string(at) + " needs " +
+                std::to_string(owed) + " more objects, " + std::to_string(size - pos) +
+                " bytes are left");
+    }
+  };
+  while (owed > 0) {
+    if (pos >= size) truncated();
+    const size_t at = pos;
+    const uint8_t b = bytes[pos++];
+    --owed;
+    if (b <= 0x7f || b >= 0xe0 || b == 0xc0 || b == 0xc2 || b == 0xc3) continue;  // in the byte
+    if ((b & 0xf0) == 0x80) {
+      open(2 * uint64_t{b & 0x0fu}, "map", b & 0x0fu, at);
+    } else if ((b & 0xf0) == 0x90) {
+      open(b & 0x0fu, "array", b & 0x0fu, at);
+    } else if ((b & 0xe0) == 0xa0) {
+      skip(b & 0x1fu);
+    } else {
+      switch (b) {
+        case 0xc4: case 0xd9: skip(uint_at(1)); break;   // bin8, str8
+        case 0xc5: case 0xda: skip(uint_at(2)); break;   // bin16, str16
+        case 0xc6: case 0xdb: skip(uint_at(4)); break;   // bin32, str32
+        case 0xc7: skip(uint_at(1) + 1); break;          // ext8: length, type, data
+        case 0xc8: skip(uint_at(2) + 1); break;          // ext16
+        case 0xc9: skip(uint_at(4) + 1); break;          // ext32
+        case 0xcc: case 0xd0: skip(1); break;            // uint8, int8
+        case 0xcd: case 0xd1: skip(2); break;            // uint16, int16
+        case 0xca: case 0xce: case 0xd2: skip(4); break; // float32, uint32, int32
+        case 0xcb: case 0xcf: case 0xd3: skip(8); break; // float64, uint64, int64
+        case 0xd4: skip(2); break;                       // fixext1..16: type, data
+        case 0xd5: skip(3); break;
+        case 0xd6: skip(5); break;
+        case 0xd7: skip(9); break;
+        case 0xd8: skip(17); break;
+        case 0xdc: { const uint64_t n = uint_at(2); open(n, "array", n, at); break; }
+        case 0xdd: { const uint64_t n = uint_at(4); open(n, "array", n, at); break; }
+        case 0xde: { const uint64_t n = uint_at(2); open(2 * n, "map", n, at); break; }
+        case 0xdf: { const uint64_t n = uint_at(4); open(2 * n, "map", n, at); break; }
+        default:  // 0xc1, never used
+          path.Fail("malformed msgpack: byte 0xc1 at offset " + std::to_string(at) +
+                    " is not a msgpack type");
+      }
+    }
+  }
+  if (pos != size) path.Fail(std::to_string(size - pos) + " trailing bytes after the message");
+}
+
 // Strings and bins stay in the caller's buffer while the object tree is converted.
 bool ReferenceAll(msgpack::type::object_type, size_t, void*) { return true; }
 
@@ -314,8 +388,8 @@ Value Decode(std::span<const uint8_t> bytes, std::string_view context, const Dec
               std::to_string(limits.max_message_bytes) + " bytes");
   }
   if (bytes.empty()) path.Fail("empty message");
-  // Every array element and map entry takes at least one byte, so no declared count can
-  // exceed the message size: this stops a forged header from reserving huge arrays.
+  CheckStructure(bytes, path);  // before msgpack allocates anything a header declares
+  // Belt and braces: the same bound once more, and the depth limit.
   const msgpack::unpack_limit limit(bytes.size(), bytes.size(), bytes.size(), bytes.size(),
                                     bytes.size(), static_cast<size_t>(limits.max_depth));
   size_t offset = 0;

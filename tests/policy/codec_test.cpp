@@ -143,5 +143,25 @@ TEST(PolicyCodec, RefusesForgedSizesDeepNestingAndOddKeys) {
             "m: integer 18446744073709551615 out of range (int64)");
 }
 
+TEST(PolicyCodec, RefusesNestedForgedCountsAtTheHeader) {
+  // Three array32 headers, each declaring 60000 elements, padded with nils to 64 KiB: each
+  // count alone fits the frame, together they cannot. The decoder must refuse at the second
+  // header (byte 5), before msgpack allocates storage for the declared elements; a decoder that
+  // only bounds each count by the frame size allocates 3 x 60000 elements and then reports the
+  // frame as truncated.
+  std::vector<uint8_t> frame;
+  for (int i = 0; i < 3; ++i) frame.insert(frame.end(), {0xdd, 0x00, 0x00, 0xea, 0x60});
+  frame.resize(65536, 0xc0);
+  EXPECT_EQ(MessageOf([&] { Decode(frame, "m"); }),
+            "m: malformed msgpack: a declared size exceeds the message: array of 60000 at byte 5 "
+            "needs 119999 more objects, 65526 bytes are left");
+  // A bin whose declared length runs past the frame is truncation, found before any copy.
+  const std::vector<uint8_t> bin = {0xc6, 0x7f, 0xff, 0xff, 0xff, 0x00};
+  EXPECT_EQ(MessageOf([&] { Decode(bin, "m"); }), "m: truncated message (6 bytes)");
+  const std::vector<uint8_t> never_used = {0x91, 0xc1};
+  EXPECT_EQ(MessageOf([&] { Decode(never_used, "m"); }),
+            "m: malformed msgpack: byte 0xc1 at offset 1 is not a msgpack type");
+}
+
 }  // namespace
 }  // namespace axisbench::policy
