@@ -28,11 +28,15 @@ void RegisterBenchPhysics(CLI::App& bench) {
                           {"control_steps_per_s", r.control_steps_per_s},
                           {"physics_steps_per_s", r.physics_steps_per_s},
                           {"realtime_factor", r.realtime_factor},
+                          {"plain_bullet_control_steps_per_s", r.plain_control_steps_per_s},
+                          {"harness_over_plain_ratio", r.harness_over_plain},
+                          {"plain_matches_harness", r.plain_matches_harness},
                           {"settings",
                            {{"control_hz", p.control_hz},
                             {"physics_hz", p.physics_hz},
                             {"solver_iterations", p.solver_iterations},
                             {"objects", r.num_objects},
+                            {"motors", r.num_motors},
                             {"steps", r.options.steps},
                             {"repeats", r.options.repeats},
                             {"threads", 1}}}};
@@ -45,6 +49,11 @@ void RegisterBenchPhysics(CLI::App& bench) {
                 r.options.repeats, r.options.steps);
     std::printf("  control steps/s  %10.1f\n  physics steps/s  %10.0f\n  realtime factor  %10.1f\n",
                 r.control_steps_per_s, r.physics_steps_per_s, r.realtime_factor);
+    std::printf("  plain Bullet     %10.1f control steps/s (same world and %d motors, recorded "
+                "targets, no harness; %s)\n  harness / plain  %10.3f\n",
+                r.plain_control_steps_per_s, r.num_motors,
+                r.plain_matches_harness ? "same end state bit for bit" : "END STATE DIFFERS",
+                r.harness_over_plain);
   });
 }
 

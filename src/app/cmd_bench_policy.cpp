@@ -22,18 +22,24 @@ void RegisterBenchPolicy(CLI::App& bench) {
   cmd->add_option("--repeats", opts->repeats, "queries timed (the median is reported)")
       ->check(CLI::PositiveNumber);
   auto loop = std::make_shared<eval::ClosedLoopBenchOptions>();
-  cmd->add_option("--loop-episodes", loop->episodes, "closed-loop episodes per worker count")
+  cmd->add_option("--loop-episodes", loop->episodes, "closed-loop episodes per row")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--loop-steps", loop->max_steps, "control steps per closed-loop episode")
       ->check(CLI::PositiveNumber);
   cmd->callback([opts, json, loop] {
     const policy::PolicyBenchResult r = policy::BenchPolicyQuery(*opts);
     const auto rows = eval::BenchClosedLoop(*loop);
     nlohmann::json loop_json = nlohmann::json::array();
     for (const auto& row : rows) {
-      loop_json.push_back({{"workers", row.workers},
+      loop_json.push_back({{"policy", row.policy},
+                           {"workers", row.workers},
                            {"control_steps_per_s", row.control_steps_per_s},
                            {"control_steps_per_s_per_worker", row.control_steps_per_s_per_worker},
-                           {"steps", row.steps}});
+                           {"steps", row.steps},
+                           {"wall_s", row.wall_s}});
     }
+    const double server_speedup = eval::Speedup(rows, "reference_server", 2);
+    const double null_speedup = eval::Speedup(rows, "null_in_process", 2);
     const double client_ms = r.encode_ms + r.reply_decode_ms;
     if (*json) {
       nlohmann::json j = {{"benchmark", "policy"},
@@ -46,12 +52,16 @@ void RegisterBenchPolicy(CLI::App& bench) {
                           {"server_unpack_ms", r.server_unpack_ms},
                           {"control_steps_per_s", rows.front().control_steps_per_s},
                           {"closed_loop", loop_json},
+                          {"speedup_2_workers_reference_server", server_speedup},
+                          {"speedup_2_workers_null_policy", null_speedup},
                           {"settings",
                            {{"image_size", opts->image_size},
                             {"views", opts->views},
                             {"cues", opts->cues},
                             {"request_bytes", r.request_bytes},
                             {"repeats", r.repeats},
+                            {"loop_episodes", loop->episodes},
+                            {"loop_steps", loop->max_steps},
                             {"url", r.url}}}};
       std::cout << j.dump() << "\n";
       return;
@@ -63,12 +73,15 @@ void RegisterBenchPolicy(CLI::App& bench) {
                 "  round trip        %8.3f ms  (server unpack %.3f, infer %.3f)\n",
                 r.query_overhead_ms, client_ms, r.encode_ms, r.reply_decode_ms, r.round_trip_ms,
                 r.server_unpack_ms, r.server_infer_ms);
-    std::printf("closed loop (%s, zero server, both views + cues, %d episodes x %d steps):\n",
+    std::printf("closed loop (%s, both views + cues, %d episodes x %d steps a row):\n",
                 loop->task.c_str(), loop->episodes, loop->max_steps);
     for (const auto& row : rows) {
-      std::printf("  workers %d: %8.1f control steps/s (%.1f per worker)\n", row.workers,
-                  row.control_steps_per_s, row.control_steps_per_s_per_worker);
+      std::printf("  %-17s workers %d: %8.1f control steps/s (%.1f per worker)\n",
+                  row.policy.c_str(), row.workers, row.control_steps_per_s,
+                  row.control_steps_per_s_per_worker);
     }
+    std::printf("  2 workers / 1: reference server %.2fx, null policy (the harness alone) %.2fx\n",
+                server_speedup, null_speedup);
   });
 }
 

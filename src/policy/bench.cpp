@@ -111,4 +111,18 @@ PolicyBenchResult BenchPolicyQuery(const PolicyBenchOptions& options) {
   return r;
 }
 
+struct NullPolicy::Impl {
+  Encoder encoder;
+};
+
+NullPolicy::NullPolicy() : impl_(std::make_unique<Impl>()), metadata_{{"policy", "null"}} {}
+NullPolicy::~NullPolicy() = default;
+
+ActionChunk NullPolicy::Act(const Observation& observation) {
+  last_request_bytes_ = impl_->encoder.Encode(observation, "policy request").size();
+  ActionChunk chunk;
+  chunk.actions.push_back(Action{});  // all zeros, as the reference server's zero policy
+  return chunk;
+}
+
 }  // namespace axisbench::policy

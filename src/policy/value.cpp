@@ -108,8 +108,9 @@ NdArray FromTyped(std::string dtype, std::vector<int64_t> shape, std::span<const
                      std::to_string(data.size()) + " elements, the shape needs " +
                      std::to_string(a.element_count()));
   }
-  a.data.resize(data.size_bytes());
-  if (!data.empty()) std::memcpy(a.data.data(), data.data(), data.size_bytes());
+  // One copy, no zero fill first (this runs for every image of every observation).
+  const auto* bytes = reinterpret_cast<const uint8_t*>(data.data());
+  a.data.assign(bytes, bytes + data.size_bytes());
   return a;
 }
 

@@ -29,6 +29,26 @@ WorldSpec BenchScene(const PhysicsConfig& physics) {
 
 namespace {
 
+double Seconds(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// What the plain loop must reproduce: joints, fingers and objects.
+std::vector<double> PhysicalState(const World& world) {
+  std::vector<double> s;
+  const auto append = [&](const auto& m) { s.insert(s.end(), m.data(), m.data() + m.size()); };
+  append(world.ArmPositions());
+  append(world.ArmVelocities());
+  append(world.FingerPositions());
+  for (int i = 0; i < world.num_objects(); ++i) append(world.ObjectPose(i).matrix());
+  return s;
+}
+
 }  // namespace
 
 Action BenchAction(int step) {
@@ -44,20 +64,36 @@ Action BenchAction(int step) {
 PhysicsBenchResult BenchPhysics(const PhysicsBenchOptions& options) {
   World world(BenchScene(options.physics));
   for (int i = 0; i < options.warmup_steps; ++i) world.Step(BenchAction(i));
-  std::vector<double> rates;
+  // The motor targets of the timed motion, recorded once outside the timing.
+  std::vector<double> targets;
+  world.Reset();
+  world.RecordMotorTargets(&targets);
+  for (int i = 0; i < options.steps; ++i) world.Step(BenchAction(i));
+  world.RecordMotorTargets(nullptr);
+  const std::vector<double> harness_end = PhysicalState(world);
+  world.Reset();
+  world.ReplayMotorTargets(targets);
+  PhysicsBenchResult result;
+  result.plain_matches_harness = PhysicalState(world) == harness_end;
+
+  std::vector<double> harness_rates, plain_rates;
   for (int r = 0; r < options.repeats; ++r) {
     world.Reset();
-    const auto t0 = std::chrono::steady_clock::now();
+    auto t0 = std::chrono::steady_clock::now();
     for (int i = 0; i < options.steps; ++i) world.Step(BenchAction(i));
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    rates.push_back(options.steps / s);
+    harness_rates.push_back(options.steps / Seconds(t0));
+    world.Reset();
+    t0 = std::chrono::steady_clock::now();
+    world.ReplayMotorTargets(targets);
+    plain_rates.push_back(options.steps / Seconds(t0));
   }
-  std::sort(rates.begin(), rates.end());
-  PhysicsBenchResult result;
-  result.control_steps_per_s = rates[rates.size() / 2];
+  result.control_steps_per_s = Median(harness_rates);
+  result.plain_control_steps_per_s = Median(plain_rates);
+  result.harness_over_plain = result.control_steps_per_s / result.plain_control_steps_per_s;
   result.physics_steps_per_s = result.control_steps_per_s * world.substeps_per_control();
   result.realtime_factor = result.control_steps_per_s * world.control_period();
   result.num_objects = world.num_objects();
+  result.num_motors = world.num_motors();
   result.options = options;
   return result;
 }

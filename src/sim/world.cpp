@@ -270,6 +270,7 @@ struct World::Impl {
   double finger_target = 0.0;  // the commanded master finger position (from the action)
   double finger_cmd = 0.0;     // what the motors track: follows the target at the joint's
                                // URDF speed limit, so a close command squeezes, not slams
+  std::vector<double>* motor_log = nullptr;  // RecordMotorTargets
 
   explicit Impl(WorldSpec s)
       : spec(std::move(s)),
@@ -634,11 +635,44 @@ struct World::Impl {
     for (int s = 1; s <= substeps; ++s) {
       const double f = static_cast<double>(s) / substeps;
       finger_cmd += std::clamp(finger_target - finger_cmd, -finger_step, finger_step);
-      ApplyTargets(q_cmd + f * (q_new - q_cmd), qd);
+      const Eigen::VectorXd q = q_cmd + f * (q_new - q_cmd);
+      ApplyTargets(q, qd);
+      if (motor_log) LogTargets(q, qd);
       StepPhysics(1);
     }
     q_cmd = q_new;
     ApplyTargets(q_cmd, Eigen::VectorXd::Zero(arm.dof()));
+  }
+
+  // The targets ApplyTargets(q, qd) gave each motor, in ReplayMotorTargets' layout.
+  void LogTargets(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
+    for (int k = 0; k < arm.dof(); ++k) motor_log->insert(motor_log->end(), {q[k], qd[k]});
+    for (size_t k = 0; k < finger_joints.size(); ++k) {
+      motor_log->insert(motor_log->end(), {MimicTarget(finger_joints[k], finger_cmd), 0.0});
+    }
+  }
+
+  // The plain Bullet loop: set each motor's targets, step; nothing else.
+  void ReplayMotorTargets(std::span<const double> log) {
+    const double kp = spec.control.motor_position_gain, kd = spec.control.motor_velocity_gain;
+    const size_t per_step = 2 * (phys->arm_motors.size() + phys->finger_motors.size());
+    AXB_CHECK(log.size() % per_step == 0, "motor target log of a partial substep");
+    btMultiBodyDynamicsWorld& w = *phys->world;
+    for (size_t i = 0; i < log.size(); i += per_step) {
+      const double* t = log.data() + i;
+      for (btMultiBodyJointMotor* m : phys->arm_motors) {
+        m->setPositionTarget(t[0], kp);
+        m->setVelocityTarget(t[1], kd);
+        t += 2;
+      }
+      for (btMultiBodyJointMotor* m : phys->finger_motors) {
+        m->setPositionTarget(t[0], kp);
+        m->setVelocityTarget(t[1], kd);
+        t += 2;
+      }
+      w.stepSimulation(dt, 0, dt);
+      time += dt;
+    }
   }
 
   core::Pose BodyPose(int body) const { return BodyPoseOf(phys->robot.get(), body); }
@@ -683,6 +717,11 @@ int World::substeps_per_control() const { return impl_->substeps; }
 void World::Reset() { impl_->Reset(); }
 void World::Step(const Action& action) { impl_->Step(action); }
 void World::StepPhysics(int substeps) { impl_->StepPhysics(substeps); }
+void World::RecordMotorTargets(std::vector<double>* log) { impl_->motor_log = log; }
+void World::ReplayMotorTargets(std::span<const double> log) { impl_->ReplayMotorTargets(log); }
+int World::num_motors() const {
+  return static_cast<int>(impl_->phys->arm_motors.size() + impl_->phys->finger_motors.size());
+}
 
 Eigen::VectorXd World::ArmPositions() const {
   Eigen::VectorXd q(impl_->arm.dof());

@@ -4,6 +4,10 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "common/subprocess.hpp"
 
@@ -72,6 +76,30 @@ TEST(CliTest, BenchPhysicsJsonHasTheNamedFigure) {
   EXPECT_EQ(r.out.front(), '{');
   EXPECT_NE(r.out.find("\"control_steps_per_s\":"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"solver_iterations\":50"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"plain_bullet_control_steps_per_s\":"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"harness_over_plain_ratio\":"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"plain_matches_harness\":true"), std::string::npos) << r.out;
+}
+
+TEST(CliTest, BenchPolicyJsonHasServerAndNullPolicyRowsForOneAndTwoWorkers) {
+  const auto r = RunProcess({AXISBENCH_BINARY, "bench", "policy", "--json", "--repeats", "2",
+                             "--loop-episodes", "2", "--loop-steps", "3"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  std::vector<std::pair<std::string, int>> rows;
+  for (const auto& row : j.at("closed_loop")) {
+    rows.emplace_back(row.at("policy").get<std::string>(), row.at("workers").get<int>());
+    EXPECT_EQ(row.at("steps").get<int>(), 2 * 3) << row;  // every episode ran all its steps
+    EXPECT_GT(row.at("control_steps_per_s").get<double>(), 0.0) << row;
+  }
+  const std::vector<std::pair<std::string, int>> expected = {
+      {"reference_server", 1}, {"reference_server", 2}, {"null_in_process", 1},
+      {"null_in_process", 2}};
+  EXPECT_EQ(rows, expected);
+  for (const char* key : {"speedup_2_workers_reference_server", "speedup_2_workers_null_policy",
+                          "query_overhead_ms"}) {
+    EXPECT_GT(j.at(key).get<double>(), 0.0) << key;
+  }
 }
 
 }  // namespace

@@ -4,6 +4,9 @@
 #include <cstddef>
 #include <string>
 
+#include <memory>
+
+#include "axisbench/policy/policy.hpp"
 #include "axisbench/policy/value.hpp"
 
 namespace axisbench::policy {
@@ -42,5 +45,24 @@ Map MakeBenchObservation(int image_size, int views, bool cues);
 
 // Runs the benchmark. Throws Error when the server cannot be started or reached.
 PolicyBenchResult BenchPolicyQuery(const PolicyBenchOptions& options);
+
+// The null policy of the closed-loop benchmark: the harness with no server. Each Act() encodes
+// the observation as the websocket client would (so the client's share stays in the loop) and
+// answers one zero action; nothing goes over a socket.
+class NullPolicy : public Policy {
+ public:
+  NullPolicy();
+  ~NullPolicy() override;
+  ActionChunk Act(const Observation& observation) override;
+  void Reset() override {}
+  const Map& metadata() const override { return metadata_; }
+  size_t last_request_bytes() const { return last_request_bytes_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  Map metadata_;
+  size_t last_request_bytes_ = 0;
+};
 
 }  // namespace axisbench::policy

@@ -166,6 +166,17 @@ class World {
   core::VisualModel VisualModel() const;
   core::VisualFrame VisualFrame() const;
 
+  // Benchmark support (`bench physics`, BenchPhysics). With `log` non-null, every physics
+  // substep that Step() runs first appends the position and velocity target of each joint
+  // motor (arm, then fingers: 2 * num_motors() values) to *log; null stops recording.
+  // ReplayMotorTargets(log) then steps this Bullet world with those targets and nothing else
+  // of the harness (no IK, no clamping, no interpolation): the plain Bullet loop the harness is
+  // measured against. From the same start it reaches the same joint positions and velocities and
+  // object poses bit for bit (the controller's own state, q targets and TCP target, stays put).
+  void RecordMotorTargets(std::vector<double>* log);
+  void ReplayMotorTargets(std::span<const double> log);
+  int num_motors() const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
