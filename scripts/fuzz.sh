@@ -5,9 +5,10 @@
 # Usage: scripts/fuzz.sh [RUNS]     RUNS inputs (default 1000000), seeded by tests/fuzz/corpus
 #        scripts/fuzz.sh --smoke    every corpus file once, then 20000 mutated inputs of at most
 #                                   4 KiB (CI, seconds)
-# Fails on a crash, a sanitizer report, an allocation over MALLOC_LIMIT_MB (default 64) in one
-# call, an RSS over RSS_LIMIT_MB (default 1024) or an input slower than 10 s; libFuzzer then
-# leaves the input in build-fuzz/crash-* (or leak-*, oom-*, timeout-*).
+# Fails on a crash, a sanitizer report, an unexpected exception, a decode holding more memory
+# than its input can back (see codec_fuzz.cpp), an allocation over MALLOC_LIMIT_MB (default 64),
+# an RSS over RSS_LIMIT_MB (default 1024) or an input slower than 10 s; libFuzzer then leaves
+# the input in build-fuzz/crash-* (or leak-*, oom-*, timeout-*). FUZZ_BUILD_DIR, FUZZ_SEED.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${FUZZ_BUILD_DIR:-$root/build-fuzz}"
