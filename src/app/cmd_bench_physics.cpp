@@ -49,11 +49,12 @@ void RegisterBenchPhysics(CLI::App& bench) {
                 r.options.repeats, r.options.steps);
     std::printf("  control steps/s  %10.1f\n  physics steps/s  %10.0f\n  realtime factor  %10.1f\n",
                 r.control_steps_per_s, r.physics_steps_per_s, r.realtime_factor);
-    std::printf("  plain Bullet     %10.1f control steps/s (same world and %d motors, recorded "
-                "targets, no harness; %s)\n  harness / plain  %10.3f\n",
-                r.plain_control_steps_per_s, r.num_motors,
-                r.plain_matches_harness ? "same end state bit for bit" : "END STATE DIFFERS",
-                r.harness_over_plain);
+    std::printf(
+        "  plain Bullet     %10.1f control steps/s (same world and %d motors, recorded "
+        "targets, no harness; %s)\n  harness / plain  %10.3f\n",
+        r.plain_control_steps_per_s, r.num_motors,
+        r.plain_matches_harness ? "same end state bit for bit" : "END STATE DIFFERS",
+        r.harness_over_plain);
   });
 }
 

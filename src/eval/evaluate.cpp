@@ -107,8 +107,8 @@ std::unique_ptr<Client> Connect(const EvalOptions& o) {
   } catch (const Error& e) {
     char waited[32];
     std::snprintf(waited, sizeof waited, "%g", o.connect_timeout_s);
-    throw Error("cannot reach the policy server at " + o.policy_url + " (waited --connect-timeout " +
-                waited + " s; is it running?): " + e.what());
+    throw Error("cannot reach the policy server at " + o.policy_url +
+                " (waited --connect-timeout " + waited + " s; is it running?): " + e.what());
   }
 }
 
@@ -249,12 +249,13 @@ EvalSummary RunEvaluation(const EvalOptions& o) {
   if (!todo.empty() && !o.in_process_policy) Connect<policy::PolicyClient>(o)->Close();
   fs::create_directories(o.out);
   const std::set<int> done = PrepareResume(o.out);
-  core::Json config = {{"task", task.name},
-                       {"task_file", o.task.string()},
-                       {"sweep", SweepToJson(sweep)},
-                       {"policy", o.in_process_policy ? "in-process" : o.policy_url},
-                       {"shard", std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count)},
-                       {"workers", o.workers}};
+  core::Json config = {
+      {"task", task.name},
+      {"task_file", o.task.string()},
+      {"sweep", SweepToJson(sweep)},
+      {"policy", o.in_process_policy ? "in-process" : o.policy_url},
+      {"shard", std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count)},
+      {"workers", o.workers}};
   core::WriteJsonFile(o.out / "config.json", config);
 
   const fs::path episodes = o.out / kEpisodesFile;
@@ -314,7 +315,7 @@ EvalSummary RunEvaluation(const EvalOptions& o) {
     if (failed++ > 0) continue;  // the first failure is the message; the others are counted
     total.stopped = true;
     total.reason = "worker " + std::to_string(k) + ": " +
-                   (codes[k] < 0                  ? std::string("was killed by a signal")
+                   (codes[k] < 0               ? std::string("was killed by a signal")
                     : worker_errors[k].empty() ? "exited with code " + std::to_string(codes[k])
                                                : worker_errors[k]);
   }

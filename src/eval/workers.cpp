@@ -1,11 +1,10 @@
 #include "axisbench/eval/workers.hpp"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
-#include <fcntl.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -26,7 +25,8 @@ constexpr size_t kMaxErrorBytes = 4096;
 std::string DrainPipe(int fd) {
   std::string text;
   char buf[1024];
-  for (ssize_t got; (got = ::read(fd, buf, sizeof buf)) > 0;) text.append(buf, static_cast<size_t>(got));
+  for (ssize_t got; (got = ::read(fd, buf, sizeof buf)) > 0;)
+    text.append(buf, static_cast<size_t>(got));
   return text;
 }
 

@@ -1,5 +1,6 @@
 #include "axisbench/policy/codec.hpp"
 
+#include <cstring>
 #include <limits>
 #include <msgpack.hpp>
 #include <optional>
@@ -57,6 +58,18 @@ void PackBinKey(Packer& pk, std::string_view s) {
   pk.pack_bin_body(s.data(), static_cast<uint32_t>(s.size()));
 }
 
+// A float64 (0xcb and the big-endian IEEE bits), whatever its value. msgpack-c's pack_double
+// writes an integral double as an integer instead (2.0 as 2; 1.8e19 as a uint64 beyond what
+// Decode accepts back), so a float would not stay a float on the wire (the fuzzer found it).
+void PackFloat64(Packer& pk, double d) {
+  uint64_t bits = 0;
+  std::memcpy(&bits, &d, sizeof bits);
+  char buf[9];
+  buf[0] = static_cast<char>(0xcb);
+  for (int i = 0; i < 8; ++i) buf[1 + i] = static_cast<char>(bits >> (56 - 8 * i));
+  pk.pack_bin_body(buf, sizeof buf);  // appends the bytes as they are
+}
+
 void PackValue(Packer& pk, const Value& v, KeyPath& path);
 
 void PackMap(Packer& pk, const Map& m, KeyPath& path) {
@@ -98,7 +111,7 @@ void PackValue(Packer& pk, const Value& v, KeyPath& path) {
       pk.pack_int64(v.AsInt());
       return;
     case Value::Kind::kFloat:
-      pk.pack_double(v.AsDouble());
+      PackFloat64(pk, v.AsDouble());
       return;
     case Value::Kind::kString:
       PackStr(pk, v.AsString());
@@ -281,7 +294,9 @@ void CheckStructure(std::span<const uint8_t> bytes, const KeyPath& path) {
   const size_t size = bytes.size();
   size_t pos = 0;
   uint64_t owed = 1;  // objects still to read: the root
-  const auto truncated = [&] { path.Fail("truncated message (" + std::to_string(size) + " bytes)"); };
+  const auto truncated = [&] {
+    path.Fail("truncated message (" + std::to_string(size) + " bytes)");
+  };
   // The big-endian unsigned integer of `n` bytes at pos.
   const auto uint_at = [&](size_t n) -> uint64_t {
     if (size - pos < n) truncated();
@@ -294,8 +309,10 @@ void CheckStructure(std::span<const uint8_t> bytes, const KeyPath& path) {
     if (size - pos < n) truncated();
     pos += static_cast<size_t>(n);
   };
-  const auto open = [&](uint64_t objects, const char* what, uint64_t declared, size_t at) {
-    owed += objects;
+  size_t at = 0;  // where the current object starts
+  // A container of `declared` entries, each `per_entry` objects, starts at `at`.
+  const auto open = [&](uint64_t declared, const char* what, uint64_t per_entry) {
+    owed += per_entry * declared;
     if (owed > size - pos) {
       path.Fail("malformed msgpack: a declared size exceeds the message: " + std::string(what) +
                 " of " + std::to_string(declared) + " at byte " + std::to_string(at) + " needs " +
@@ -305,37 +322,84 @@ void CheckStructure(std::span<const uint8_t> bytes, const KeyPath& path) {
   };
   while (owed > 0) {
     if (pos >= size) truncated();
-    const size_t at = pos;
+    at = pos;
     const uint8_t b = bytes[pos++];
     --owed;
     if (b <= 0x7f || b >= 0xe0 || b == 0xc0 || b == 0xc2 || b == 0xc3) continue;  // in the byte
     if ((b & 0xf0) == 0x80) {
-      open(2 * uint64_t{b & 0x0fu}, "map", b & 0x0fu, at);
+      open(b & 0x0fu, "map", 2);
     } else if ((b & 0xf0) == 0x90) {
-      open(b & 0x0fu, "array", b & 0x0fu, at);
+      open(b & 0x0fu, "array", 1);
     } else if ((b & 0xe0) == 0xa0) {
       skip(b & 0x1fu);
     } else {
       switch (b) {
-        case 0xc4: case 0xd9: skip(uint_at(1)); break;   // bin8, str8
-        case 0xc5: case 0xda: skip(uint_at(2)); break;   // bin16, str16
-        case 0xc6: case 0xdb: skip(uint_at(4)); break;   // bin32, str32
-        case 0xc7: skip(uint_at(1) + 1); break;          // ext8: length, type, data
-        case 0xc8: skip(uint_at(2) + 1); break;          // ext16
-        case 0xc9: skip(uint_at(4) + 1); break;          // ext32
-        case 0xcc: case 0xd0: skip(1); break;            // uint8, int8
-        case 0xcd: case 0xd1: skip(2); break;            // uint16, int16
-        case 0xca: case 0xce: case 0xd2: skip(4); break; // float32, uint32, int32
-        case 0xcb: case 0xcf: case 0xd3: skip(8); break; // float64, uint64, int64
-        case 0xd4: skip(2); break;                       // fixext1..16: type, data
-        case 0xd5: skip(3); break;
-        case 0xd6: skip(5); break;
-        case 0xd7: skip(9); break;
-        case 0xd8: skip(17); break;
-        case 0xdc: { const uint64_t n = uint_at(2); open(n, "array", n, at); break; }
-        case 0xdd: { const uint64_t n = uint_at(4); open(n, "array", n, at); break; }
-        case 0xde: { const uint64_t n = uint_at(2); open(2 * n, "map", n, at); break; }
-        case 0xdf: { const uint64_t n = uint_at(4); open(2 * n, "map", n, at); break; }
+        case 0xc4:  // bin8
+        case 0xd9:  // str8
+          skip(uint_at(1));
+          break;
+        case 0xc5:  // bin16
+        case 0xda:  // str16
+          skip(uint_at(2));
+          break;
+        case 0xc6:  // bin32
+        case 0xdb:  // str32
+          skip(uint_at(4));
+          break;
+        case 0xc7:  // ext8, ext16, ext32: length, type, data
+          skip(uint_at(1) + 1);
+          break;
+        case 0xc8:
+          skip(uint_at(2) + 1);
+          break;
+        case 0xc9:
+          skip(uint_at(4) + 1);
+          break;
+        case 0xcc:  // uint8
+        case 0xd0:  // int8
+          skip(1);
+          break;
+        case 0xcd:  // uint16
+        case 0xd1:  // int16
+          skip(2);
+          break;
+        case 0xca:  // float32
+        case 0xce:  // uint32
+        case 0xd2:  // int32
+          skip(4);
+          break;
+        case 0xcb:  // float64
+        case 0xcf:  // uint64
+        case 0xd3:  // int64
+          skip(8);
+          break;
+        case 0xd4:  // fixext1, 2, 4, 8, 16: type, data
+          skip(2);
+          break;
+        case 0xd5:
+          skip(3);
+          break;
+        case 0xd6:
+          skip(5);
+          break;
+        case 0xd7:
+          skip(9);
+          break;
+        case 0xd8:
+          skip(17);
+          break;
+        case 0xdc:  // array16, array32
+          open(uint_at(2), "array", 1);
+          break;
+        case 0xdd:
+          open(uint_at(4), "array", 1);
+          break;
+        case 0xde:  // map16, map32: a key and a value per entry
+          open(uint_at(2), "map", 2);
+          break;
+        case 0xdf:
+          open(uint_at(4), "map", 2);
+          break;
         default:  // 0xc1, never used
           path.Fail("malformed msgpack: byte 0xc1 at offset " + std::to_string(at) +
                     " is not a msgpack type");

@@ -92,9 +92,10 @@ TEST(CliTest, BenchPolicyJsonHasServerAndNullPolicyRowsForOneAndTwoWorkers) {
     EXPECT_EQ(row.at("steps").get<int>(), 2 * 3) << row;  // every episode ran all its steps
     EXPECT_GT(row.at("control_steps_per_s").get<double>(), 0.0) << row;
   }
-  const std::vector<std::pair<std::string, int>> expected = {
-      {"reference_server", 1}, {"reference_server", 2}, {"null_in_process", 1},
-      {"null_in_process", 2}};
+  const std::vector<std::pair<std::string, int>> expected = {{"reference_server", 1},
+                                                             {"reference_server", 2},
+                                                             {"null_in_process", 1},
+                                                             {"null_in_process", 2}};
   EXPECT_EQ(rows, expected);
   for (const char* key : {"speedup_2_workers_reference_server", "speedup_2_workers_null_policy",
                           "query_overhead_ms"}) {

@@ -8,13 +8,13 @@
 // Anything else (another exception, a crash, a sanitizer report) is a finding. A decoded value
 // must also survive a round trip: encoding it and decoding the encoding gives the same bytes
 // when encoded again (bytes, not values, so that NaN compares equal to itself).
+#include <sanitizer/allocator_interface.h>
+
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <sanitizer/allocator_interface.h>
-
 #include <span>
 #include <vector>
 

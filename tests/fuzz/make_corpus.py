@@ -5,6 +5,7 @@ metadata and observations in openpi's msgpack-numpy form (a few KB in all).
 Usage: tests/fuzz/make_corpus.py [OUT_DIR]   (default: the corpus folder beside this script)
 The files are committed; rerun only when adding seeds."""
 
+import base64
 import pathlib
 import struct
 import sys
@@ -45,6 +46,10 @@ def seeds():
                                "prompt": "pick up the bowl"})
     yield "dtypes", pack({d: nd(np.arange(3).astype(d)) for d in
                           ["|b1", "|u1", "|i1", "<u2", "<i2", "<u4", "<i4", "<u8", "<i8"]})
+    # Integral floats: 1.8e19 is beyond int64, which msgpack-c's pack_double would write as uint64.
+    yield "floats", pack([2.0, -3.0, 0.5, 1.8e19, -1e300, float("nan"), float("inf")])
+    # What the fuzzer found: an array of float32s, one of which re-encoded as a uint64.
+    yield "found_float_as_uint64", base64.b64decode("nsrGhMrKysrKysoA/xrKysrKZHR5cMpfZnVyX21zy/j4AADGbmcA")
     yield "ints", pack([0, 127, 128, -1, -33, 255, 65535, 65536, -70000, 2**40, -(2**63), 2**63 - 1])
     # Invalid replies and frames.
     yield "bad_size", pack({"actions": nd(act7, data=bytes(100))})

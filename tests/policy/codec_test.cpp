@@ -143,6 +143,19 @@ TEST(PolicyCodec, RefusesForgedSizesDeepNestingAndOddKeys) {
             "m: integer 18446744073709551615 out of range (int64)");
 }
 
+TEST(PolicyCodec, IntegralFloatsStayFloats) {
+  // msgpack-c packs an integral double as an integer; the codec writes float64 (as Python's
+  // msgpack does), so 2.0 decodes as a float and 1.8e19 (beyond int64) decodes at all.
+  for (const double x : {2.0, -3.0, 0.0, 1.8e19, -1e300}) {
+    const std::vector<uint8_t> bytes = Encode(Value(x));
+    ASSERT_EQ(bytes.size(), 9u) << x;
+    EXPECT_EQ(bytes[0], 0xcb) << x;
+    const Value back = Decode(bytes);
+    EXPECT_EQ(back.kind(), Value::Kind::kFloat) << x;
+    EXPECT_EQ(back.AsDouble(), x);
+  }
+}
+
 TEST(PolicyCodec, RefusesNestedForgedCountsAtTheHeader) {
   // Three array32 headers, each declaring 60000 elements, padded with nils to 64 KiB: each
   // count alone fits the frame, together they cannot. The decoder must refuse at the second

@@ -34,7 +34,6 @@ std::vector<ClosedLoopBenchRow> BenchClosedLoop(const ClosedLoopBenchOptions& op
 
 // control_steps_per_s with `workers` over that with one worker, for `policy`; 0 if either row
 // is missing.
-double Speedup(const std::vector<ClosedLoopBenchRow>& rows, const std::string& policy,
-               int workers);
+double Speedup(const std::vector<ClosedLoopBenchRow>& rows, const std::string& policy, int workers);
 
 }  // namespace axisbench::eval

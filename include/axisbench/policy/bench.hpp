@@ -2,9 +2,8 @@
 // The harness's own cost of one policy query (`axisbench bench policy`).
 
 #include <cstddef>
-#include <string>
-
 #include <memory>
+#include <string>
 
 #include "axisbench/policy/policy.hpp"
 #include "axisbench/policy/value.hpp"
