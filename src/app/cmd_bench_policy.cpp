@@ -1,6 +1,7 @@
 // `axisbench bench policy`: the harness's own cost per policy query.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -41,6 +42,8 @@ void RegisterBenchPolicy(CLI::App& bench) {
     const double server_speedup = eval::Speedup(rows, "reference_server", 2);
     const double null_speedup = eval::Speedup(rows, "null_in_process", 2);
     const double client_ms = r.encode_ms + r.reply_decode_ms;
+    // llvmpipe's own render threads: unset, one worker already spreads over every core.
+    const char* lp_threads = std::getenv("LP_NUM_THREADS");
     if (*json) {
       nlohmann::json j = {{"benchmark", "policy"},
                           {"query_overhead_ms", r.query_overhead_ms},
@@ -62,6 +65,7 @@ void RegisterBenchPolicy(CLI::App& bench) {
                             {"repeats", r.repeats},
                             {"loop_episodes", loop->episodes},
                             {"loop_steps", loop->max_steps},
+                            {"LP_NUM_THREADS", lp_threads ? lp_threads : "unset"},
                             {"url", r.url}}}};
       std::cout << j.dump() << "\n";
       return;
