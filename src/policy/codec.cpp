@@ -1,5 +1,6 @@
 #include "axisbench/policy/codec.hpp"
 
+#include <cstring>
 #include <limits>
 #include <msgpack.hpp>
 #include <optional>
@@ -57,6 +58,18 @@ void PackBinKey(Packer& pk, std::string_view s) {
   pk.pack_bin_body(s.data(), static_cast<uint32_t>(s.size()));
 }
 
+// A float64 (0xcb and the big-endian IEEE bits), whatever its value. msgpack-c's pack_double
+// writes an integral double as an integer instead (2.0 as 2; 1.8e19 as a uint64 beyond what
+// Decode accepts back), so a float would not stay a float on the wire (the fuzzer found it).
+void PackFloat64(Packer& pk, double d) {
+  uint64_t bits = 0;
+  std::memcpy(&bits, &d, sizeof bits);
+  char buf[9];
+  buf[0] = static_cast<char>(0xcb);
+  for (int i = 0; i < 8; ++i) buf[1 + i] = static_cast<char>(bits >> (56 - 8 * i));
+  pk.pack_bin_body(buf, sizeof buf);  // appends the bytes as they are
+}
+
 void PackValue(Packer& pk, const Value& v, KeyPath& path);
 
 void PackMap(Packer& pk, const Map& m, KeyPath& path) {
@@ -98,7 +111,7 @@ void PackValue(Packer& pk, const Value& v, KeyPath& path) {
       pk.pack_int64(v.AsInt());
       return;
     case Value::Kind::kFloat:
-      pk.pack_double(v.AsDouble());
+      PackFloat64(pk, v.AsDouble());
       return;
     case Value::Kind::kString:
       PackStr(pk, v.AsString());
@@ -271,6 +284,131 @@ Value ToValue(const msgpack::object& o, KeyPath& path) {
   path.Fail("unknown msgpack type " + std::to_string(static_cast<int>(o.type)));
 }
 
+// Walks the frame's msgpack structure without allocating and checks that it is one complete
+// object: every str/bin/ext length lies inside the frame, and at every container header the
+// objects still owed (this container's and every open one's) fit in the bytes left, since each
+// takes at least one byte. msgpack-c allocates a container's storage when it reads the header,
+// so without this a frame of S bytes could declare nested containers of S elements each and
+// make it allocate (depth x S x 24) bytes before noticing they are not there.
+void CheckStructure(std::span<const uint8_t> bytes, const KeyPath& path) {
+  const size_t size = bytes.size();
+  size_t pos = 0;
+  uint64_t owed = 1;  // objects still to read: the root
+  const auto truncated = [&] {
+    path.Fail("truncated message (" + std::to_string(size) + " bytes)");
+  };
+  // The big-endian unsigned integer of `n` bytes at pos.
+  const auto uint_at = [&](size_t n) -> uint64_t {
+    if (size - pos < n) truncated();
+    uint64_t v = 0;
+    for (size_t i = 0; i < n; ++i) v = (v << 8) | bytes[pos + i];
+    pos += n;
+    return v;
+  };
+  const auto skip = [&](uint64_t n) {
+    if (size - pos < n) truncated();
+    pos += static_cast<size_t>(n);
+  };
+  size_t at = 0;  // where the current object starts
+  // A container of `declared` entries, each `per_entry` objects, starts at `at`.
+  const auto open = [&](uint64_t declared, const char* what, uint64_t per_entry) {
+    owed += per_entry * declared;
+    if (owed > size - pos) {
+      path.Fail("malformed msgpack: a declared size exceeds the message: " + std::string(what) +
+                " of " + std::to_string(declared) + " at byte " + std::to_string(at) + " needs " +
+                std::to_string(owed) + " more objects, " + std::to_string(size - pos) +
+                " bytes are left");
+    }
+  };
+  while (owed > 0) {
+    if (pos >= size) truncated();
+    at = pos;
+    const uint8_t b = bytes[pos++];
+    --owed;
+    if (b <= 0x7f || b >= 0xe0 || b == 0xc0 || b == 0xc2 || b == 0xc3) continue;  // in the byte
+    if ((b & 0xf0) == 0x80) {
+      open(b & 0x0fu, "map", 2);
+    } else if ((b & 0xf0) == 0x90) {
+      open(b & 0x0fu, "array", 1);
+    } else if ((b & 0xe0) == 0xa0) {
+      skip(b & 0x1fu);
+    } else {
+      switch (b) {
+        case 0xc4:  // bin8
+        case 0xd9:  // str8
+          skip(uint_at(1));
+          break;
+        case 0xc5:  // bin16
+        case 0xda:  // str16
+          skip(uint_at(2));
+          break;
+        case 0xc6:  // bin32
+        case 0xdb:  // str32
+          skip(uint_at(4));
+          break;
+        case 0xc7:  // ext8, ext16, ext32: length, type, data
+          skip(uint_at(1) + 1);
+          break;
+        case 0xc8:
+          skip(uint_at(2) + 1);
+          break;
+        case 0xc9:
+          skip(uint_at(4) + 1);
+          break;
+        case 0xcc:  // uint8
+        case 0xd0:  // int8
+          skip(1);
+          break;
+        case 0xcd:  // uint16
+        case 0xd1:  // int16
+          skip(2);
+          break;
+        case 0xca:  // float32
+        case 0xce:  // uint32
+        case 0xd2:  // int32
+          skip(4);
+          break;
+        case 0xcb:  // float64
+        case 0xcf:  // uint64
+        case 0xd3:  // int64
+          skip(8);
+          break;
+        case 0xd4:  // fixext1, 2, 4, 8, 16: type, data
+          skip(2);
+          break;
+        case 0xd5:
+          skip(3);
+          break;
+        case 0xd6:
+          skip(5);
+          break;
+        case 0xd7:
+          skip(9);
+          break;
+        case 0xd8:
+          skip(17);
+          break;
+        case 0xdc:  // array16, array32
+          open(uint_at(2), "array", 1);
+          break;
+        case 0xdd:
+          open(uint_at(4), "array", 1);
+          break;
+        case 0xde:  // map16, map32: a key and a value per entry
+          open(uint_at(2), "map", 2);
+          break;
+        case 0xdf:
+          open(uint_at(4), "map", 2);
+          break;
+        default:  // 0xc1, never used
+          path.Fail("malformed msgpack: byte 0xc1 at offset " + std::to_string(at) +
+                    " is not a msgpack type");
+      }
+    }
+  }
+  if (pos != size) path.Fail(std::to_string(size - pos) + " trailing bytes after the message");
+}
+
 // Strings and bins stay in the caller's buffer while the object tree is converted.
 bool ReferenceAll(msgpack::type::object_type, size_t, void*) { return true; }
 
@@ -314,8 +452,8 @@ Value Decode(std::span<const uint8_t> bytes, std::string_view context, const Dec
               std::to_string(limits.max_message_bytes) + " bytes");
   }
   if (bytes.empty()) path.Fail("empty message");
-  // Every array element and map entry takes at least one byte, so no declared count can
-  // exceed the message size: this stops a forged header from reserving huge arrays.
+  CheckStructure(bytes, path);  // before msgpack allocates anything a header declares
+  // Belt and braces: the same bound once more, and the depth limit.
   const msgpack::unpack_limit limit(bytes.size(), bytes.size(), bytes.size(), bytes.size(),
                                     bytes.size(), static_cast<size_t>(limits.max_depth));
   size_t offset = 0;
