@@ -3,21 +3,19 @@
 what can be checked is checked before any worker starts or any file is written, and the last
 line on stderr is the real cause, never a progress line."""
 
-import contextlib
 import os
 import pathlib
-import select
 import socket
 import subprocess
 
 import pytest
+from servers import policy_server as server  # noqa: E402
 
 ROOT = pathlib.Path(os.environ.get("AXISBENCH_ROOT", pathlib.Path(__file__).resolve().parents[2]))
 BINARY = os.environ.get("AXISBENCH_BINARY", str(ROOT / "build/src/app/axisbench"))
 TASK = str(ROOT / "tasks/pick_up_bowl.json")
 SWEEP = str(ROOT / "tasks/sweeps/pick_up_bowl_4x4.json")
 RUN_TIMEOUT_S = 300
-STARTUP_TIMEOUT_S = 30
 
 pytestmark = pytest.mark.skipif(not pathlib.Path(BINARY).exists(), reason="axisbench is not built")
 
@@ -35,19 +33,6 @@ def free_port():
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
-
-
-@contextlib.contextmanager
-def server(*args):
-    proc = subprocess.Popen(["/usr/bin/python3", str(ROOT / "scripts/serve_policy.py"),
-                             "--port", "0", *args], stdout=subprocess.PIPE, text=True)
-    try:
-        ready, _, _ = select.select([proc.stdout], [], [], STARTUP_TIMEOUT_S)
-        assert ready, "serve_policy.py printed no address"
-        yield proc.stdout.readline().split()[-1]
-    finally:
-        proc.terminate()
-        proc.wait(timeout=10)
 
 
 @pytest.mark.parametrize("url,why", [

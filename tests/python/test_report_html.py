@@ -5,19 +5,17 @@ headless Chromium (Debian's chromium). The screenshot must not be blank, and the
 script must report through the DOM (--dump-dom) that every image and video loaded, each at
 the size of its file. Skips without chromium, unless AXISBENCH_REQUIRE_SYSTEM_TESTS=1."""
 
-import contextlib
 import json
 import os
 import pathlib
 import re
-import select
-import shutil
 import subprocess
 import tempfile
 
 import cv2
 import numpy as np
 import pytest
+from servers import policy_server  # noqa: E402
 
 ROOT = pathlib.Path(os.environ.get("AXISBENCH_ROOT") or pathlib.Path(__file__).resolve().parents[2])
 BINARY = pathlib.Path(os.environ.get("AXISBENCH_BINARY", str(ROOT / "build/src/app/axisbench")))
@@ -37,7 +35,6 @@ MIN_INK_FRACTION = 0.05   # of the screenshot's pixels that are not the white pa
 MIN_COLOURS = 64          # distinct colours in the screenshot (text only would give few)
 BUDGET_MS = 10000         # virtual time for the page to load its images and videos
 BROWSER_TIMEOUT_S = 180
-SERVER_START_S = 60.0
 
 
 def require(condition, reason):
@@ -85,19 +82,6 @@ def check_page(page, tmp, expect_videos=0):
     assert len(images) == n_img and len(videos) == n_video
     assert all(v == VIDEO_SIZE for v in videos), videos
     return images
-
-
-@contextlib.contextmanager
-def policy_server(*args):
-    proc = subprocess.Popen([PY, str(ROOT / "scripts/serve_policy.py"), "--port", "0", *args],
-                            stdout=subprocess.PIPE, text=True)
-    try:
-        ready, _, _ = select.select([proc.stdout], [], [], SERVER_START_S)
-        assert ready, "serve_policy.py printed no address"
-        yield proc.stdout.readline().split()[-1]
-    finally:
-        proc.terminate()
-        proc.wait(timeout=20)
 
 
 def run(*cmd):

@@ -15,7 +15,6 @@ import json
 import os
 import pathlib
 import re
-import select
 import shutil
 import signal
 import socket
@@ -24,6 +23,7 @@ import tempfile
 import time
 
 import pytest
+from servers import policy_server  # noqa: E402
 
 ROOT = pathlib.Path(os.environ.get("AXISBENCH_ROOT") or pathlib.Path(__file__).resolve().parents[2])
 BINARY = pathlib.Path(os.environ.get("AXISBENCH_BINARY", str(ROOT / "build/src/app/axisbench")))
@@ -43,7 +43,6 @@ SWEEP_DEADLINE_S = 600.0  # s: one submission, array and merge, from sbatch to t
 DAEMON_STOP_S = 20.0     # s: from SIGTERM to exit, before SIGKILL
 DRAIN_S = 60.0           # s: from scancel of what is left to an empty queue
 POLL_S = 0.1             # s: between two looks at the queue or a file
-SERVER_START_S = 60.0    # s: serve_policy.py printing its address
 
 
 def require(condition, reason):
@@ -262,20 +261,6 @@ def cluster():
         left = c.stop()
         shutil.rmtree(c.base, ignore_errors=True)
         assert not left, f"processes of the test cluster were left running: {left}"
-
-
-@contextlib.contextmanager
-def policy_server(*args):
-    """serve_policy.py on a free loopback port; yields its ws:// url."""
-    proc = subprocess.Popen([PY, str(ROOT / "scripts/serve_policy.py"), "--port", "0", *args],
-                            stdout=subprocess.PIPE, text=True)
-    try:
-        ready, _, _ = select.select([proc.stdout], [], [], SERVER_START_S)
-        assert ready, "serve_policy.py printed no address"
-        yield proc.stdout.readline().split()[-1]
-    finally:
-        proc.terminate()
-        proc.wait(timeout=DAEMON_STOP_S)
 
 
 def submit(cluster, out, policy_url="", **env):

@@ -1,0 +1,25 @@
+"""The reference policy server as a test fixture, shared by the Python tests."""
+
+import contextlib
+import os
+import pathlib
+import select
+import subprocess
+
+ROOT = pathlib.Path(os.environ.get("AXISBENCH_ROOT") or pathlib.Path(__file__).resolve().parents[2])
+START_TIMEOUT_S = 60.0  # until serve_policy.py prints its address (torch imports are slow)
+STOP_TIMEOUT_S = 20.0
+
+
+@contextlib.contextmanager
+def policy_server(*args, start_timeout_s=START_TIMEOUT_S):
+    """scripts/serve_policy.py ARGS on a free loopback port; yields its ws:// url and stops it."""
+    proc = subprocess.Popen(["/usr/bin/python3", str(ROOT / "scripts/serve_policy.py"),
+                             "--port", "0", *map(str, args)], stdout=subprocess.PIPE, text=True)
+    try:
+        ready, _, _ = select.select([proc.stdout], [], [], start_timeout_s)
+        assert ready, "serve_policy.py printed no address"
+        yield proc.stdout.readline().split()[-1]
+    finally:
+        proc.terminate()
+        proc.wait(timeout=STOP_TIMEOUT_S)
