@@ -200,7 +200,7 @@ WorkerResult RunWorker(const EvalOptions& o, const task::TaskSpec& task, const S
       video->Close();
     }
     if (s.error.empty() && !metadata_recorded) {
-      RecordPolicyMetadata(o.out, remote.metadata());
+      RecordPolicyMetadata(o.out, policy->metadata());
       metadata_recorded = true;
     }
     AppendLine(o.out / kEpisodesFile, EpisodeRecord(sweep, e, s).dump());
