@@ -18,6 +18,9 @@ void RegisterRender(CLI::App& app) {
   cmd->add_option("--azimuth-deg", opts->azimuth_offset_deg,
                   "front camera azimuth offset from the task's, degrees");
   cmd->add_option("--seed", opts->seed, "seed of the initial placement");
+  cmd->add_option("--expert-steps", opts->expert_steps,
+                  "run the scripted expert this many control steps before rendering")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--depth", opts->depth, "also write depth images");
   cmd->add_flag("--segmentation", opts->segmentation, "also write segmentation images");
   cmd->callback([task, out, opts] {

@@ -105,6 +105,10 @@ std::string JsonPath::StringOr(std::string_view key, std::string fallback) const
 }
 
 void JsonPath::RequireKeys(std::initializer_list<std::string_view> allowed) const {
+  RequireKeys(std::span<const std::string_view>(allowed.begin(), allowed.size()));
+}
+
+void JsonPath::RequireKeys(std::span<const std::string_view> allowed) const {
   if (!value_->is_object()) Fail("expected an object, got " + value_->dump());
   for (const auto& [key, unused] : value_->items()) {
     bool known = false;

@@ -7,6 +7,7 @@
 #include "axisbench/cue/png.hpp"
 #include "axisbench/eval/observer.hpp"
 #include "axisbench/render/renderer.hpp"
+#include "axisbench/task/expert.hpp"
 #include "axisbench/task/placement.hpp"
 
 namespace axisbench::eval {
@@ -51,7 +52,11 @@ std::vector<std::filesystem::path> RenderTaskViews(const std::filesystem::path& 
                                                    const RenderViewsOptions& options) {
   const task::TaskSpec task = task::LoadTask(task_path);
   core::Rng rng = core::Rng::ForEpisode(options.seed, 0);
-  const sim::World world(task::MakeWorldSpec(task, task::SampleInitialPlacement(task, rng)));
+  sim::World world(task::MakeWorldSpec(task, task::SampleInitialPlacement(task, rng)));
+  if (options.expert_steps > 0) {  // a frame in the middle of a demonstration
+    task::Expert expert(task, rng.NextU64());
+    for (int k = 0; k < options.expert_steps; ++k) world.Step(expert.Act(world));
+  }
   Observer observer(task, world);
   observer.SetEpisode(options.azimuth_offset_deg, {}, options.seed);
   const Frame& f = observer.Observe(world);

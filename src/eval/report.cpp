@@ -172,9 +172,9 @@ std::vector<io::HeatmapCell> Cells(const SweepSpec& sweep, const std::vector<Jso
 
 std::vector<io::HeatmapRegion> Regions(const task::TaskSpec& task, const std::string& object) {
   std::vector<io::HeatmapRegion> out;
-  const int i = task.ObjectIndex(object);
-  if (i < 0) return out;
-  for (const auto& r : task.objects[i].spawn.regions) {
+  const int i = task.ObjectIndex(object), a = task.ArticulatedIndex(object);
+  if (i < 0 && a < 0) return out;
+  for (const auto& r : (i >= 0 ? task.objects[i].spawn : task.articulated[a].spawn).regions) {
     out.push_back({r.name, r.center - r.extent / 2, r.center + r.extent / 2});
   }
   return out;

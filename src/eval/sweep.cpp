@@ -111,6 +111,18 @@ int EpisodeCount(const SweepSpec& s) {
          s.grid.ny * s.repeats;
 }
 
+namespace {
+// The spawn of the thing grid.object names: an object, or else an articulated object.
+const task::Spawn& MovedSpawn(const task::TaskSpec& task, const SweepSpec& s) {
+  const int object = task.ObjectIndex(s.grid.object);
+  if (object >= 0) return task.objects[object].spawn;
+  const int articulated = task.ArticulatedIndex(s.grid.object);
+  if (articulated >= 0) return task.articulated[articulated].spawn;
+  throw InputError(s.source.string() + ": grid.object: the task has no object or articulated " +
+                   "object '" + s.grid.object + "'");
+}
+}  // namespace
+
 EpisodeSpec EnumerateEpisode(const task::TaskSpec& task, const SweepSpec& s, int index) {
   if (index < 0 || index >= EpisodeCount(s)) {
     throw InternalError("episode index out of range: " + std::to_string(index));
@@ -135,12 +147,7 @@ EpisodeSpec EnumerateEpisode(const task::TaskSpec& task, const SweepSpec& s, int
     e.xy += Eigen::Vector2d(rng.Uniform(-0.5, 0.5) * cell.x(), rng.Uniform(-0.5, 0.5) * cell.y()) *
             s.grid.jitter;
   }
-  const int object = task.ObjectIndex(s.grid.object);
-  if (object < 0) {
-    throw InputError(s.source.string() + ": grid.object: the task has no object '" +
-                     s.grid.object + "'");
-  }
-  for (const auto& r : task.objects[object].spawn.regions) {
+  for (const auto& r : MovedSpawn(task, s).regions) {
     const Eigen::Vector2d d = (e.xy - r.center).cwiseAbs();
     e.in_distribution = e.in_distribution || (d.array() <= r.extent.array() / 2 + 1e-9).all();
   }
@@ -150,7 +157,10 @@ EpisodeSpec EnumerateEpisode(const task::TaskSpec& task, const SweepSpec& s, int
 task::InitialPlacement EpisodePlacement(const task::TaskSpec& task, const SweepSpec& s,
                                         const EpisodeSpec& e) {
   task::InitialPlacement p = task::DefaultPlacement(task);
-  auto& moved = p.objects.at(task.ObjectIndex(s.grid.object));
+  MovedSpawn(task, s);  // checks the name
+  const int object = task.ObjectIndex(s.grid.object);
+  auto& moved = object >= 0 ? p.objects.at(object)
+                            : p.articulated.at(task.ArticulatedIndex(s.grid.object));
   moved.xy = e.xy;
   moved.region = -1;
   return p;

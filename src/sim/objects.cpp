@@ -22,11 +22,33 @@ MassPiece Box(const Eigen::Vector3d& e, const core::Pose& X) {
           Eigen::Matrix3d(Eigen::Vector3d(s.y() + s.z(), s.x() + s.z(), s.x() + s.y()).asDiagonal()) / 12.0};
 }
 
+core::Pose At(double x, double y, double z) {
+  core::Pose X = core::Pose::Identity();
+  X.translation() = Eigen::Vector3d(x, y, z);
+  return X;
+}
+
+MassPiece Cylinder(double r, double h, const core::Pose& X);
+
+// A ring of `n` vertical wall slabs whose outer faces touch the circle of radius r, from
+// height z0 to z1.
+void Ring(double r, double t, double z0, double z1, int n, std::vector<MassPiece>& out);
+
 MassPiece Cylinder(double r, double h, const core::Pose& X) {
   const double side = (3 * r * r + h * h) / 12.0;
   return {{core::ShapeKind::kCylinder, Eigen::Vector3d(r, r, h), X},
           M_PI * r * r * h,
           Eigen::Matrix3d(Eigen::Vector3d(side, side, r * r / 2.0).asDiagonal())};
+}
+
+void Ring(double r, double t, double z0, double z1, int n, std::vector<MassPiece>& out) {
+  const double slab_len = 2 * r * std::tan(M_PI / n) * 1.02;
+  for (int k = 0; k < n; ++k) {
+    const double a = 2 * M_PI * k / n;
+    core::Pose Xk = At((r - t / 2) * std::cos(a), (r - t / 2) * std::sin(a), 0.5 * (z0 + z1));
+    Xk.linear() = Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    out.push_back(Box(Eigen::Vector3d(t, slab_len, z1 - z0), Xk));
+  }
 }
 
 }  // namespace
@@ -37,8 +59,12 @@ ObjectShape ParseObjectShape(const std::string& name, const std::string& where) 
   if (name == "sphere") return ObjectShape::kSphere;
   if (name == "bowl") return ObjectShape::kBowl;
   if (name == "plate") return ObjectShape::kPlate;
+  if (name == "pot") return ObjectShape::kPot;
+  if (name == "lid") return ObjectShape::kLid;
+  if (name == "basket") return ObjectShape::kBasket;
+  if (name == "moka") return ObjectShape::kMoka;
   throw InputError(where + ": unknown shape \"" + name +
-                   "\" (box, cylinder, sphere, bowl, plate)");
+                   "\" (box, cylinder, sphere, bowl, plate, pot, lid, basket, moka)");
 }
 
 const char* ObjectShapeName(ObjectShape shape) {
@@ -48,6 +74,10 @@ const char* ObjectShapeName(ObjectShape shape) {
     case ObjectShape::kSphere: return "sphere";
     case ObjectShape::kBowl: return "bowl";
     case ObjectShape::kPlate: return "plate";
+    case ObjectShape::kPot: return "pot";
+    case ObjectShape::kLid: return "lid";
+    case ObjectShape::kBasket: return "basket";
+    case ObjectShape::kMoka: return "moka";
   }
   return "?";
 }
@@ -104,6 +134,60 @@ ObjectGeometry BuildObjectGeometry(const ObjectSpec& spec) {
       bottom = 0.0;
       break;
     }
+    case ObjectShape::kPot: {
+      const double r = s.x(), t = s.y(), h = s.z();
+      if (!(r > 0 && t > 0 && h > t && 2 * t < r)) {
+        throw InputError(where + ": pot size must be (outer radius, wall, height) with " +
+                         "height > wall and radius > 2 wall");
+      }
+      pieces.push_back(Cylinder(r, t, At(0, 0, t / 2)));
+      Ring(r, t, t, h, kBowlWallSlabs, pieces);
+      // Handles: bars 40 mm out of the wall along body +-x, 15 mm below the rim.
+      const Eigen::Vector3d bar(kPotHandleLength, 0.02, 0.012);
+      for (double side : {-1.0, 1.0}) {
+        pieces.push_back(
+            Box(bar, At(side * (r + bar.x() / 2 - t / 2), 0, h - kPotHandleHeightBelowRim)));
+      }
+      bottom = 0.0;
+      break;
+    }
+    case ObjectShape::kLid: {
+      const double r = s.x(), t = s.z();
+      if (!(r > 0 && t > 0)) throw InputError(where + ": lid radius and thickness must be positive");
+      pieces.push_back(Cylinder(r, t, At(0, 0, t / 2)));
+      const double kr = kLidKnobRadiusFraction * r, kh = kLidKnobHeightFraction * r;
+      pieces.push_back(Cylinder(kr, kh, At(0, 0, t + kh / 2)));
+      bottom = 0.0;
+      break;
+    }
+    case ObjectShape::kBasket: {
+      const double w = kBasketWall;
+      if (!(s.x() > 4 * w && s.y() > 4 * w && s.z() > 2 * w)) {
+        throw InputError(where + ": basket size must exceed 4 walls across and 2 walls in height");
+      }
+      pieces.push_back(Box(Eigen::Vector3d(s.x(), s.y(), w), At(0, 0, w / 2)));
+      const double wall_h = s.z() - w, zc = w + wall_h / 2;
+      for (double side : {-1.0, 1.0}) {
+        pieces.push_back(Box(Eigen::Vector3d(w, s.y(), wall_h), At(side * (s.x() - w) / 2, 0, zc)));
+        pieces.push_back(
+            Box(Eigen::Vector3d(s.x() - 2 * w, w, wall_h), At(0, side * (s.y() - w) / 2, zc)));
+      }
+      bottom = 0.0;
+      break;
+    }
+    case ObjectShape::kMoka: {
+      const double r = s.x(), h = s.z();
+      if (!(r > 0 && h > 0)) throw InputError(where + ": moka radius and height must be positive");
+      // Boiler (lower 45 %), collector (upper, 80 % of the radius), lid knob, handle bar.
+      const double h0 = 0.45 * h, h1 = 0.47 * h, hk = h - h0 - h1;
+      pieces.push_back(Cylinder(r, h0, At(0, 0, h0 / 2)));
+      pieces.push_back(Cylinder(0.8 * r, h1, At(0, 0, h0 + h1 / 2)));
+      pieces.push_back(Cylinder(0.2 * r, hk, At(0, 0, h0 + h1 + hk / 2)));
+      const Eigen::Vector3d bar(0.7 * r, 0.3 * r, 0.2 * h);
+      pieces.push_back(Box(bar, At(0.8 * r + bar.x() / 2 - 0.01, 0, h0 + 0.5 * h1)));
+      bottom = 0.0;
+      break;
+    }
   }
   // Distribute the mass by volume; move the origin to the centre of mass.
   double volume = 0.0;
@@ -137,6 +221,10 @@ core::Pose RestingPose(const ObjectSpec& spec, const ObjectGeometry& geometry,
   core::Pose X = core::Pose::Identity();
   X.linear() = Eigen::AngleAxisd(spec.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   X.translation() = Eigen::Vector3d(spec.xy.x(), spec.xy.y(), table_top_z + geometry.com_height);
+  if (spec.on_side) {
+    X.linear() = X.linear() * Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    X.translation().z() = table_top_z + spec.size.x();
+  }
   return X;
 }
 

@@ -6,6 +6,7 @@
 
 #include "axisbench/core/error.hpp"
 #include "axisbench/core/se3.hpp"
+#include "axisbench/task/placement.hpp"
 #include "axisbench/task/success.hpp"
 
 namespace axisbench::task {
@@ -17,10 +18,20 @@ constexpr int kMaxPhaseChangesPerStep = 4;
 // The measured TCP counts as at a waypoint within reach_tolerance plus this many standard
 // deviations of the action noise's norm.
 constexpr double kNoiseSigmas = 3.0;
+// rad per control step the expert turns the TCP toward a new orientation (below the world's
+// clip of ControlConfig::max_rotation_per_step).
+constexpr double kMaxRotationStep = 0.4;
+// rad; an orientation counts as reached within this (plus the rotation noise's sigmas).
+constexpr double kRotationTolerance = 0.01;
 
-// Height of an upright object from its lowest to its highest point, m.
-double ObjectHeight(const sim::ObjectSpec& o) {
-  return o.shape == sim::ObjectShape::kSphere ? 2 * o.size.x() : o.size.z();
+bool IsPlaceLike(SuccessSpec::Type t) {
+  return t == SuccessSpec::Type::kPlace || t == SuccessSpec::Type::kInside ||
+         t == SuccessSpec::Type::kCover;
+}
+
+// Angle (rad) of the rotation between two orientations.
+double AngleBetween(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return core::AxisAngleFromRotation(a * b.transpose()).norm();
 }
 
 Eigen::Vector3d Clipped(const Eigen::Vector3d& v, double max_norm) {
@@ -36,6 +47,47 @@ double GripperCommandFor(const sim::World& world, double opening) {
   const sim::Joint& finger = model.joints[model.JointIndex(world.spec().control.finger_joint)];
   const double q = 0.5 * opening;
   return std::clamp(1.0 - 2.0 * (q - finger.lower) / (finger.upper - finger.lower), kOpen, kClosed);
+}
+
+// Where a place-like stage puts its object: the xy its centre goes to, the target's highest
+// point (cleared while carrying) and the surface the object is lowered onto.
+struct PlaceTarget {
+  Eigen::Vector3d centre_W;
+  double top;      // m
+  double surface;  // m
+};
+
+PlaceTarget PlaceTargetOf(const TaskSpec& task, const sim::World& world,
+                          const std::vector<const SuccessSpec*>& stages, int stage) {
+  const SuccessSpec& s = *stages[stage];
+  if (task.ArticulatedIndex(s.target) >= 0) {  // a link of an articulated object
+    const Eigen::Vector3d p =
+        world.ArticulatedLinkPose(world.ArticulatedIndex(s.target), s.target_link).translation();
+    return {p, p.z(), p.z()};
+  }
+  const int t = world.ObjectIndex(s.target);
+  const sim::ObjectSpec& target = world.spec().objects[t];
+  const core::Pose X_WT = world.ObjectPose(t);
+  const double bottom = X_WT.translation().z() - world.object_geometry(t).com_height;
+  PlaceTarget out{X_WT.translation(), bottom + ObjectHeight(target), bottom + ObjectHeight(target)};
+  ContainerInterior c;
+  if (s.type == SuccessSpec::Type::kInside && Interior(target, &c)) {
+    // Equal slots along the container's longer side, one per inside stage into it.
+    int n = 0, rank = 0;
+    for (int k = 0; k < static_cast<int>(stages.size()); ++k) {
+      if (stages[k]->type == SuccessSpec::Type::kInside && stages[k]->target == s.target) {
+        rank += k < stage;
+        ++n;
+      }
+    }
+    const Eigen::Vector2d half = c.rectangular ? c.half_extent : Eigen::Vector2d::Constant(c.radius);
+    const int axis = half.x() >= half.y() ? 0 : 1;
+    Eigen::Vector3d slot_T = Eigen::Vector3d::Zero();
+    slot_T[axis] = 2 * half[axis] * ((rank + 0.5) / n - 0.5);
+    out.centre_W += X_WT.linear() * slot_T;
+    out.surface = bottom + c.floor;
+  }
+  return out;
 }
 
 }  // namespace
@@ -60,6 +112,8 @@ const char* Expert::PhaseName(Phase phase) {
       return "retreat";
     case Phase::kPull:
       return "pull";
+    case Phase::kTurn:
+      return "turn";
     case Phase::kHold:
       return "hold";
     case Phase::kFinished:
@@ -70,36 +124,84 @@ const char* Expert::PhaseName(Phase phase) {
   return "?";
 }
 
-Expert::Expert(const TaskSpec& task, uint64_t seed) : task_(&task), rng_(seed) {}
+Expert::Expert(const TaskSpec& task, uint64_t seed) : task_(&task), rng_(seed) {
+  if (task.success.type == SuccessSpec::Type::kAll) {
+    for (const SuccessSpec& m : task.success.all) stages_.push_back(&m);
+  } else {
+    stages_.push_back(&task.success);
+  }
+  for (size_t k = 0; k < stages_.size(); ++k) {
+    const SuccessSpec::Type t = stages_[k]->type;
+    if (t == SuccessSpec::Type::kAll) {
+      throw InputError(task.source.string() +
+                       ": success: the scripted expert has no plan for a nested `all`");
+    }
+    if (t == SuccessSpec::Type::kUpright &&
+        task.objects[task.ObjectIndex(stages_[k]->object)].spec.shape != sim::ObjectShape::kPot) {
+      throw InputError(task.source.string() + ": success: the scripted expert can set upright " +
+                       "only a pot (it tips it up by a handle)");
+    }
+    const bool holds = t == SuccessSpec::Type::kContact || t == SuccessSpec::Type::kLift ||
+                       (t == SuccessSpec::Type::kJoint && task.expert.turn_deg == 0.0);
+    if (holds && k + 1 < stages_.size()) {
+      throw InputError(task.source.string() + ": success.all[" + std::to_string(k) +
+                       "]: the expert ends holding after this predicate; only the last member " +
+                       "may be a contact, lift or pulled joint");
+    }
+  }
+}
 
 bool Expert::done() const {
   return phase_ == Phase::kHold || phase_ == Phase::kFinished || phase_ == Phase::kFailed;
 }
 
 core::Pose Expert::GraspFrame(const sim::World& world) const {
-  const SuccessSpec& s = task_->success;
+  const SuccessSpec& s = Stage();
   if (s.type == SuccessSpec::Type::kJoint) {
     return world.ArticulatedLinkPose(world.ArticulatedIndex(s.articulated),
                                      task_->expert.handle_link);
   }
-  return world.ObjectPose(world.ObjectIndex(s.object));
+  const int i = world.ObjectIndex(s.object);
+  const core::Pose X_WO = world.ObjectPose(i);
+  if (s.type != SuccessSpec::Type::kUpright) return X_WO;
+  // A pot's handle: the one nearer the robot base, grasped 3/4 of the way out; y along the
+  // pot's axis (levelled), so the fingers close across the handle's thickness.
+  const sim::ObjectSpec& pot = world.spec().objects[i];
+  const double r = pot.size.x(), t = pot.size.y();
+  const double out = r - t / 2 + 0.75 * sim::kPotHandleLength;
+  const double z = pot.size.z() - sim::kPotHandleHeightBelowRim - world.object_geometry(i).com_height;
+  const Eigen::Vector3d a = X_WO * Eigen::Vector3d(out, 0, z), b = X_WO * Eigen::Vector3d(-out, 0, z);
+  core::Pose X = core::Pose::Identity();
+  X.translation() = a.head<2>().norm() <= b.head<2>().norm() ? a : b;
+  Eigen::Vector3d y = X_WO.linear().col(2);
+  y.z() = 0;
+  y = y.norm() > 0.1 ? Eigen::Vector3d(y.normalized()) : Eigen::Vector3d(X_WO.linear().col(1));
+  X.linear().col(1) = y;
+  X.linear().col(2) = Eigen::Vector3d::UnitZ();
+  X.linear().col(0) = y.cross(Eigen::Vector3d::UnitZ()).normalized();
+  return X;
 }
 
 Eigen::Vector3d Expert::GraspPoint(const sim::World& world) const {
-  return GraspFrame(world).translation() + Eigen::Vector3d(0, 0, task_->expert.grasp_height_offset);
+  const ExpertSpec& e = task_->expert;
+  const double offset = e.stage_grasp_height_offsets.empty() ? e.grasp_height_offset
+                                                             : e.stage_grasp_height_offsets[stage_];
+  return GraspFrame(world).translation() + Eigen::Vector3d(0, 0, offset);
 }
 
 Expert::Phase Expert::NextAfter(Phase phase) const {
-  const SuccessSpec::Type type = task_->success.type;
+  const SuccessSpec::Type type = Stage().type;
+  const bool turn = type == SuccessSpec::Type::kJoint && task_->expert.turn_deg != 0.0;
   switch (phase) {
     case Phase::kApproach:
       return Phase::kDescend;
     case Phase::kDescend:
       return Phase::kClose;
     case Phase::kClose:
-      return type == SuccessSpec::Type::kJoint ? Phase::kPull : Phase::kLift;
+      if (type == SuccessSpec::Type::kJoint) return turn ? Phase::kTurn : Phase::kPull;
+      return type == SuccessSpec::Type::kUpright ? Phase::kTurn : Phase::kLift;
     case Phase::kLift:
-      return type == SuccessSpec::Type::kPlace ? Phase::kCarry : Phase::kHold;
+      return IsPlaceLike(type) ? Phase::kCarry : Phase::kHold;
     case Phase::kCarry:
       return Phase::kLower;
     case Phase::kLower:
@@ -107,9 +209,11 @@ Expert::Phase Expert::NextAfter(Phase phase) const {
     case Phase::kRelease:
       return Phase::kRetreat;
     case Phase::kRetreat:
-      return Phase::kFinished;
+      return stage_ + 1 < static_cast<int>(stages_.size()) ? Phase::kApproach : Phase::kFinished;
     case Phase::kPull:
       return Phase::kHold;
+    case Phase::kTurn:
+      return Phase::kRelease;
     case Phase::kHold:
     case Phase::kFinished:
     case Phase::kFailed:
@@ -133,13 +237,10 @@ Expert::Goal Expert::CurrentGoal(const sim::World& world) const {
     case Phase::kLift:
       return {p_W_grasp_ + e.lift_height * up, e.max_step, kClosed};
     case Phase::kCarry: {
-      const int t = world.ObjectIndex(task_->success.target);
-      const sim::ObjectSpec& target = world.spec().objects[t];
-      const Eigen::Vector3d p_T = world.ObjectPose(t).translation();
-      const double top = p_T.z() - world.object_geometry(t).com_height + ObjectHeight(target);
+      const PlaceTarget target = PlaceTargetOf(*task_, world, stages_, stage_);
       Eigen::Vector3d p;
-      p.head<2>() = p_T.head<2>() + tcp_minus_object_xy_;
-      p.z() = top + e.carry_height + tcp_above_object_bottom_;
+      p.head<2>() = target.centre_W.head<2>() + tcp_minus_object_xy_;
+      p.z() = target.top + e.carry_height + tcp_above_object_bottom_;
       return {p, e.max_step, kClosed};
     }
     case Phase::kLower:
@@ -147,9 +248,16 @@ Expert::Goal Expert::CurrentGoal(const sim::World& world) const {
     case Phase::kRelease:
       return {p_W_place_, e.fine_step, kOpen};
     case Phase::kRetreat:
+      if (Stage().type == SuccessSpec::Type::kUpright) {  // back out along the tool axis
+        return {p_W_place_ - e.retreat_height * R_W_hold_.col(2), e.max_step, kOpen};
+      }
       return {p_W_place_ + e.retreat_height * up, e.max_step, kOpen};
     case Phase::kPull:
       return {p_W_grasp_ + e.pull_distance * pull_axis_W_, e.fine_step, kClosed};
+    case Phase::kTurn: {
+      const Eigen::Matrix3d R = Eigen::AngleAxisd(turned_, turn_axis_W_).toRotationMatrix();
+      return {turn_pivot_W_ + R * (turn_start_W_ - turn_pivot_W_), e.max_step, kClosed};
+    }
     case Phase::kHold:
       return {p_W_hold_, e.fine_step, kClosed};
     case Phase::kFinished:
@@ -161,7 +269,10 @@ Expert::Goal Expert::CurrentGoal(const sim::World& world) const {
 
 bool Expert::Reached(const sim::World& world, const Goal& goal) {
   const double tol = task_->expert.reach_tolerance;
-  if ((goal.p_W - p_W_nominal_).norm() >= tol) {
+  const double rotation_tol =
+      kRotationTolerance + kNoiseSigmas * std::sqrt(3.0) * task_->expert.rotation_noise_std;
+  if ((goal.p_W - p_W_nominal_).norm() >= tol ||
+      AngleBetween(R_W_hold_, world.TcpTarget().linear()) >= rotation_tol) {
     settled_steps_ = 0;
     return false;
   }
@@ -178,7 +289,11 @@ void Expert::Enter(Phase next, const sim::World& world) {
   std::snprintf(line, sizeof line, "step %d: %s -> %s, TCP at (%.3f, %.3f, %.3f)", steps_,
                 PhaseName(phase_), PhaseName(next), p.x(), p.y(), p.z());
   log_.emplace_back(line);
-  const SuccessSpec& s = task_->success;
+  if (next == Phase::kApproach && phase_ == Phase::kRetreat) {
+    ++stage_;
+    if (task_->expert.align_yaw) AlignYaw(world);
+  }
+  const SuccessSpec& s = Stage();
   switch (next) {
     case Phase::kClose:
       p_W_grasp_ = GraspPoint(world);
@@ -191,12 +306,9 @@ void Expert::Enter(Phase next, const sim::World& world) {
       break;
     }
     case Phase::kLower: {
-      const int t = world.ObjectIndex(s.target);
-      const double top = world.ObjectPose(t).translation().z() -
-                         world.object_geometry(t).com_height +
-                         ObjectHeight(world.spec().objects[t]);
+      const PlaceTarget target = PlaceTargetOf(*task_, world, stages_, stage_);
       p_W_place_ = CurrentGoal(world).p_W;  // the carry waypoint above the target
-      p_W_place_.z() = top + task_->expert.place_clearance + tcp_above_object_bottom_;
+      p_W_place_.z() = target.surface + task_->expert.place_clearance + tcp_above_object_bottom_;
       break;
     }
     case Phase::kPull: {
@@ -207,6 +319,40 @@ void Expert::Enter(Phase next, const sim::World& world) {
       pull_axis_W_ = x.normalized();
       break;
     }
+    case Phase::kTurn: {
+      turn_start_W_ = p_W_nominal_;
+      R_W_turn_start_ = R_W_hold_;
+      turned_ = 0.0;
+      if (s.type == SuccessSpec::Type::kJoint) {
+        // About the knob's axis through the TCP.
+        const int a = world.ArticulatedIndex(s.articulated);
+        const double sign = task_->expert.turn_deg > 0 ? 1.0 : -1.0;
+        turn_axis_W_ =
+            sign * world.ArticulatedLinkPose(a, task_->expert.handle_link).linear().col(2);
+        turn_pivot_W_ = p_W_nominal_;
+        turn_total_ = std::abs(task_->expert.turn_deg) * M_PI / 180.0;
+      } else {
+        // Tip the pot up about the lowest point of its bottom's rim: the rotation that takes
+        // its axis to vertical.
+        const int i = world.ObjectIndex(s.object);
+        const core::Pose X_WO = world.ObjectPose(i);
+        const Eigen::Vector3d z_O = X_WO.linear().col(2);
+        const Eigen::Vector3d bottom =
+            X_WO.translation() - world.object_geometry(i).com_height * z_O;
+        Eigen::Vector3d down = -Eigen::Vector3d::UnitZ() + z_O.z() * z_O;  // in the bottom's plane
+        down = down.norm() > 1e-6 ? Eigen::Vector3d(down.normalized()) : Eigen::Vector3d::Zero();
+        turn_pivot_W_ = bottom + world.spec().objects[i].size.x() * down;
+        const Eigen::Vector3d axis = z_O.cross(Eigen::Vector3d::UnitZ());
+        AXB_CHECK(axis.norm() > 1e-6, "the pot is upright already");
+        turn_axis_W_ = axis.normalized();
+        turn_total_ = std::acos(std::clamp(z_O.z(), -1.0, 1.0));
+      }
+      break;
+    }
+    case Phase::kRelease:
+      // Joint and upright stages release where the turn ended (place-like ones: at the lower).
+      if (!IsPlaceLike(s.type)) p_W_place_ = p_W_nominal_;
+      break;
     case Phase::kHold:
     case Phase::kFinished:
     case Phase::kFailed:
@@ -220,6 +366,16 @@ void Expert::Enter(Phase next, const sim::World& world) {
   settled_steps_ = 0;
 }
 
+void Expert::AlignYaw(const sim::World& world) {
+  // The fingers are symmetric: turn by the smaller of the two angles that put the TCP's
+  // closing axis (its y) along the grasp frame's y.
+  const Eigen::Vector3d want = GraspFrame(world).linear().col(1);
+  const Eigen::Vector3d have = R_W_hold_.col(1);
+  double turn = std::atan2(want.y(), want.x()) - std::atan2(have.y(), have.x());
+  turn = std::remainder(turn, M_PI);  // in [-pi/2, pi/2]
+  R_W_hold_ = Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_W_hold_;
+}
+
 sim::Action Expert::Act(const sim::World& world) {
   const ExpertSpec& e = task_->expert;
   if (!started_) {
@@ -227,15 +383,7 @@ sim::Action Expert::Act(const sim::World& world) {
     p_W_nominal_ = world.TcpTarget().translation();
     pregrasp_command_ =
         e.pregrasp_opening > 0 ? GripperCommandFor(world, e.pregrasp_opening) : kOpen;
-    if (e.align_yaw) {
-      // The fingers are symmetric: turn by the smaller of the two angles that put the TCP's
-      // closing axis (its y) along the grasp frame's y.
-      const Eigen::Vector3d want = GraspFrame(world).linear().col(1);
-      const Eigen::Vector3d have = R_W_hold_.col(1);
-      double turn = std::atan2(want.y(), want.x()) - std::atan2(have.y(), have.x());
-      turn = std::remainder(turn, M_PI);  // in [-pi/2, pi/2]
-      R_W_hold_ = Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_W_hold_;
-    }
+    if (e.align_yaw) AlignYaw(world);
     started_ = true;
   }
   for (int k = 0; k < kMaxPhaseChangesPerStep && !done(); ++k) {
@@ -244,6 +392,8 @@ sim::Action Expert::Act(const sim::World& world) {
       advance = phase_steps_ >= e.close_steps;
     } else if (phase_ == Phase::kRelease) {
       advance = phase_steps_ >= e.release_steps;
+    } else if (phase_ == Phase::kTurn) {
+      advance = turned_ >= turn_total_ - 1e-9 && Reached(world, CurrentGoal(world));
     } else {
       advance = Reached(world, CurrentGoal(world));
     }
@@ -254,11 +404,21 @@ sim::Action Expert::Act(const sim::World& world) {
 
   // The noise-free plan moves a nominal target; the action takes the commanded target there
   // (undoing the previous step's noise) and adds fresh noise.
+  if (phase_ == Phase::kTurn) {
+    // Turn the held orientation (and, about an off-TCP pivot, the waypoint) one step further.
+    const double d = std::min(e.turn_step_deg * M_PI / 180.0, turn_total_ - turned_);
+    if (d > 0) {
+      turned_ += d;
+      R_W_hold_ = Eigen::AngleAxisd(turned_, turn_axis_W_).toRotationMatrix() * R_W_turn_start_;
+    }
+  }
   const Goal goal = CurrentGoal(world);
   p_W_nominal_ += Clipped(goal.p_W - p_W_nominal_, goal.step);
   sim::Action a = sim::Action::Zero();
   a.head<3>() = p_W_nominal_ - world.TcpTarget().translation();
-  a.segment<3>(3) = core::AxisAngleFromRotation(R_W_hold_ * world.TcpTarget().linear().transpose());
+  a.segment<3>(3) = Clipped(
+      core::AxisAngleFromRotation(R_W_hold_ * world.TcpTarget().linear().transpose()),
+      kMaxRotationStep);
   if (e.noise_std > 0) {
     for (int k = 0; k < 3; ++k) a[k] += rng_.Normal(0.0, e.noise_std);
   }

@@ -46,14 +46,52 @@ Placement Default(const Spawn& spawn) {
 double FootprintRadius(const sim::ObjectSpec& o) {
   switch (o.shape) {
     case sim::ObjectShape::kBox:
+    case sim::ObjectShape::kBasket:
       return 0.5 * o.size.head<2>().norm();
+    case sim::ObjectShape::kPot:
+      return o.size.x() + sim::kPotHandleLength - 0.5 * o.size.y();  // the handles
+    case sim::ObjectShape::kMoka:
+      return 1.5 * o.size.x() - 0.01;  // the handle (objects.cpp)
     case sim::ObjectShape::kCylinder:
     case sim::ObjectShape::kSphere:
     case sim::ObjectShape::kBowl:
     case sim::ObjectShape::kPlate:
+    case sim::ObjectShape::kLid:
       return o.size.x();
   }
   return 0.0;
+}
+
+double ObjectHeight(const sim::ObjectSpec& o) {
+  switch (o.shape) {
+    case sim::ObjectShape::kSphere:
+      return 2 * o.size.x();
+    case sim::ObjectShape::kLid:
+      return o.size.z() + sim::kLidKnobHeightFraction * o.size.x();
+    default:
+      return o.size.z();
+  }
+}
+
+bool Interior(const sim::ObjectSpec& o, ContainerInterior* out) {
+  ContainerInterior c;
+  switch (o.shape) {
+    case sim::ObjectShape::kBasket:
+      c.rectangular = true;
+      c.half_extent = 0.5 * o.size.head<2>() - Eigen::Vector2d::Constant(sim::kBasketWall);
+      c.floor = sim::kBasketWall;
+      break;
+    case sim::ObjectShape::kPot:
+    case sim::ObjectShape::kBowl:
+      c.radius = o.size.x() - o.size.y();
+      c.floor = o.size.y();
+      break;
+    default:
+      return false;
+  }
+  c.rim = o.size.z();
+  *out = c;
+  return true;
 }
 
 InitialPlacement SampleInitialPlacement(const TaskSpec& task, core::Rng& rng) {

@@ -7,6 +7,7 @@
 #include "axisbench/core/error.hpp"
 #include "axisbench/core/resources.hpp"
 #include "axisbench/sim/urdf.hpp"
+#include "axisbench/task/placement.hpp"
 
 namespace axisbench::task {
 namespace {
@@ -155,7 +156,7 @@ Json SpawnToJson(const Spawn& s) {
 
 TaskObject ParseObject(const JsonPath& j) {
   j.RequireKeys({"name", "shape", "size", "mass", "friction", "rolling_friction",
-                 "spinning_friction", "restitution", "rgba", "fixed", "spawn"});
+                 "spinning_friction", "restitution", "rgba", "fixed", "on_side", "spawn"});
   TaskObject o;
   sim::ObjectSpec& s = o.spec;
   s.name = Name(j["name"]);
@@ -172,8 +173,12 @@ TaskObject ParseObject(const JsonPath& j) {
       case sim::ObjectShape::kSphere:
         return {0};
       case sim::ObjectShape::kBowl:
+      case sim::ObjectShape::kPot:
+      case sim::ObjectShape::kBasket:
         return {0, 1, 2};
       case sim::ObjectShape::kPlate:
+      case sim::ObjectShape::kLid:
+      case sim::ObjectShape::kMoka:
         return {0, 2};
     }
     return {};
@@ -182,12 +187,23 @@ TaskObject ParseObject(const JsonPath& j) {
     if (!(s.size[k] > 0))
       j["size"][static_cast<size_t>(k)].Fail("must be positive for a " + shape.String());
   }
-  if (s.shape == sim::ObjectShape::kBowl &&
+  if ((s.shape == sim::ObjectShape::kBowl || s.shape == sim::ObjectShape::kPot) &&
       !(s.size.z() > s.size.y() && 2 * s.size.y() < s.size.x())) {
-    j["size"].Fail(
-        "a bowl needs (outer radius, wall, height) with height > wall and radius > 2 wall");
+    j["size"].Fail("a " + shape.String() +
+                   " needs (outer radius, wall, height) with height > wall and radius > 2 wall");
+  }
+  if (s.shape == sim::ObjectShape::kBasket &&
+      !(s.size.x() > 4 * sim::kBasketWall && s.size.y() > 4 * sim::kBasketWall &&
+        s.size.z() > 2 * sim::kBasketWall)) {
+    j["size"].Fail("a basket needs sides over " + Num(4 * sim::kBasketWall) +
+                   " m and a height over " + Num(2 * sim::kBasketWall) + " m");
   }
   s.fixed = j.BoolOr("fixed", false);
+  s.on_side = j.BoolOr("on_side", false);
+  if (s.on_side && s.shape != sim::ObjectShape::kCylinder && s.shape != sim::ObjectShape::kPot &&
+      s.shape != sim::ObjectShape::kLid && s.shape != sim::ObjectShape::kMoka) {
+    j["on_side"].Fail("only a cylinder, pot, lid or moka pot can lie on its side");
+  }
   s.mass = NumberIn(j, "mass", s.mass, 0.0, kMaxMass);
   if (!s.fixed && !(s.mass > 0)) j["mass"].Fail("must be positive for a movable object");
   s.friction = NumberIn(j, "friction", s.friction, 0.0, kMaxFriction);
@@ -213,6 +229,7 @@ Json ObjectToJson(const TaskObject& o) {
           {"restitution", s.restitution},
           {"rgba", ToJson(s.rgba.cast<double>())},
           {"fixed", s.fixed},
+          {"on_side", s.on_side},
           {"spawn", SpawnToJson(o.spawn)}};
 }
 
@@ -320,12 +337,22 @@ const char* SuccessTypeName(SuccessSpec::Type t) {
       return "place";
     case SuccessSpec::Type::kJoint:
       return "joint";
+    case SuccessSpec::Type::kUpright:
+      return "upright";
+    case SuccessSpec::Type::kInside:
+      return "inside";
+    case SuccessSpec::Type::kCover:
+      return "cover";
+    case SuccessSpec::Type::kAll:
+      return "all";
   }
   return "?";
 }
 
-SuccessSpec ParseSuccess(const JsonPath& j, const TaskSpec& task) {
+// `nested`: a member of an `all`, which takes no hold_steps of its own.
+SuccessSpec ParseSuccess(const JsonPath& j, const TaskSpec& task, bool nested) {
   SuccessSpec s;
+  if (!j.value().is_object()) j.Fail("expected an object with a `type`");
   const JsonPath type = j["type"];
   const std::string t = type.String();
   auto object_ref = [&](std::string_view key) {
@@ -334,31 +361,64 @@ SuccessSpec ParseSuccess(const JsonPath& j, const TaskSpec& task) {
     if (task.ObjectIndex(name) < 0) r.Fail("no object named '" + name + "' in `objects`");
     return name;
   };
+  auto target_ref = [&]() {
+    const std::string name = object_ref("target");
+    if (name == s.object) j["target"].Fail("the target must differ from the object");
+    return name;
+  };
+  // The keys of every type, then those of this one.
+  auto keys = [&](std::vector<std::string_view> own) {
+    own.insert(own.begin(), {"type", "contact_distance"});
+    if (!nested) own.push_back("hold_steps");
+    if (nested && j.Has("hold_steps")) {
+      j["hold_steps"].Fail("a member of `all` takes no hold_steps; set it on the `all`");
+    }
+    j.RequireKeys(own);
+  };
   s.contact_distance = NumberIn(j, "contact_distance", s.contact_distance, 0.0, 0.05);
-  s.hold_steps = IntIn(j, "hold_steps", s.hold_steps, 1, kMaxSteps);
+  if (!nested) s.hold_steps = IntIn(j, "hold_steps", s.hold_steps, 1, kMaxSteps);
+  auto at_rest = [&]() { s.max_speed = NumberIn(j, "max_speed", s.max_speed, 1e-6, 10.0); };
+  auto tilt = [&](double fallback) {
+    s.max_tilt_deg = NumberIn(j, "max_tilt_deg", fallback, 0.0, 90.0);
+  };
   if (t == "contact") {
-    j.RequireKeys({"type", "object", "contact_distance", "hold_steps"});
+    keys({"object"});
     s.type = SuccessSpec::Type::kContact;
     s.object = object_ref("object");
   } else if (t == "lift") {
-    j.RequireKeys(
-        {"type", "object", "height", "require_contact", "contact_distance", "hold_steps"});
+    keys({"object", "height", "require_contact"});
     s.type = SuccessSpec::Type::kLift;
     s.object = object_ref("object");
     s.height = j["height"].Number(1e-3, kMaxHeight);
     s.require_contact = j.BoolOr("require_contact", s.require_contact);
   } else if (t == "place") {
-    j.RequireKeys({"type", "object", "target", "footprint_margin", "max_speed", "contact_distance",
-                   "hold_steps"});
+    keys({"object", "target", "target_link", "target_radius", "footprint_margin", "max_speed"});
     s.type = SuccessSpec::Type::kPlace;
     s.object = object_ref("object");
-    s.target = object_ref("target");
-    if (s.target == s.object) j["target"].Fail("the target must differ from the object");
+    const std::string target = j["target"].String();
+    if (const int a = task.ArticulatedIndex(target); a >= 0) {
+      // A disc about a link of an articulated object (a stove's burner).
+      s.target = target;
+      const JsonPath link = j["target_link"];
+      s.target_link = Name(link);
+      const auto urdf = core::ResolveResource(task.articulated[a].spec.urdf);
+      bool found = false;
+      for (const auto& l : sim::LoadUrdf(urdf).links) found = found || l.name == s.target_link;
+      if (!found) link.Fail("no link '" + s.target_link + "' in " + urdf.string());
+      s.target_radius = j["target_radius"].Number(1e-3, kMaxObjectSize);
+    } else {
+      if (task.ObjectIndex(target) < 0) {
+        j["target"].Fail("no object named '" + target + "' in `objects` or `articulated`");
+      }
+      for (const char* key : {"target_link", "target_radius"}) {
+        if (j.Has(key)) j[key].Fail("only for a target that names an articulated object");
+      }
+      s.target = target_ref();
+    }
     s.footprint_margin = NumberIn(j, "footprint_margin", s.footprint_margin, -0.1, 0.1);
-    s.max_speed = NumberIn(j, "max_speed", s.max_speed, 1e-6, 10.0);
+    at_rest();
   } else if (t == "joint") {
-    j.RequireKeys(
-        {"type", "articulated", "joint", "min_position", "contact_distance", "hold_steps"});
+    keys({"articulated", "joint", "min_position", "released"});
     s.type = SuccessSpec::Type::kJoint;
     const JsonPath a = j["articulated"];
     s.articulated = a.String();
@@ -372,16 +432,55 @@ SuccessSpec ParseSuccess(const JsonPath& j, const TaskSpec& task) {
     for (const auto& jt : model.joints) movable = movable || (jt.name == s.joint && jt.movable());
     if (!movable) joint.Fail("no movable joint '" + s.joint + "' in " + urdf.string());
     s.min_position = j["min_position"].Number(-100, 100);
+    s.released = j.BoolOr("released", s.released);
+  } else if (t == "upright") {
+    keys({"object", "max_tilt_deg", "max_speed"});
+    s.type = SuccessSpec::Type::kUpright;
+    s.object = object_ref("object");
+    tilt(15.0);
+    at_rest();
+  } else if (t == "inside") {
+    keys({"object", "target", "footprint_margin", "max_speed"});
+    s.type = SuccessSpec::Type::kInside;
+    s.object = object_ref("object");
+    s.target = target_ref();
+    const TaskObject& c = task.objects[task.ObjectIndex(s.target)];
+    ContainerInterior interior;
+    if (!Interior(c.spec, &interior)) {
+      j["target"].Fail("'" + s.target + "' is a " + sim::ObjectShapeName(c.spec.shape) +
+                       ", not a container (basket, pot, bowl)");
+    }
+    s.footprint_margin = NumberIn(j, "footprint_margin", s.footprint_margin, -0.1, 0.1);
+    at_rest();
+  } else if (t == "cover") {
+    keys({"object", "target", "min_fraction", "max_tilt_deg", "max_gap", "max_speed"});
+    s.type = SuccessSpec::Type::kCover;
+    s.object = object_ref("object");
+    s.target = target_ref();
+    s.min_fraction = NumberIn(j, "min_fraction", s.min_fraction, 1e-3, 1.0);
+    tilt(10.0);
+    s.max_gap = NumberIn(j, "max_gap", s.max_gap, 0.0, 0.1);
+    at_rest();
+  } else if (t == "all") {
+    keys({"all"});
+    s.type = SuccessSpec::Type::kAll;
+    const JsonPath members = j["all"];
+    if (!members.value().is_array() || members.size() == 0) {
+      members.Fail("expected a non-empty array of predicates");
+    }
+    for (size_t k = 0; k < members.size(); ++k) {
+      s.all.push_back(ParseSuccess(members[k], task, /*nested=*/true));
+    }
   } else {
-    type.Fail("unknown success type \"" + t + "\" (contact, lift, place, joint)");
+    type.Fail("unknown success type \"" + t +
+              "\" (contact, lift, place, joint, upright, inside, cover, all)");
   }
   return s;
 }
 
-Json SuccessToJson(const SuccessSpec& s) {
-  Json j = {{"type", SuccessTypeName(s.type)},
-            {"contact_distance", s.contact_distance},
-            {"hold_steps", s.hold_steps}};
+Json SuccessToJson(const SuccessSpec& s, bool nested) {
+  Json j = {{"type", SuccessTypeName(s.type)}, {"contact_distance", s.contact_distance}};
+  if (!nested) j["hold_steps"] = s.hold_steps;
   switch (s.type) {
     case SuccessSpec::Type::kContact:
       j["object"] = s.object;
@@ -392,8 +491,13 @@ Json SuccessToJson(const SuccessSpec& s) {
       j["require_contact"] = s.require_contact;
       break;
     case SuccessSpec::Type::kPlace:
+    case SuccessSpec::Type::kInside:
       j["object"] = s.object;
       j["target"] = s.target;
+      if (!s.target_link.empty()) {
+        j["target_link"] = s.target_link;
+        j["target_radius"] = s.target_radius;
+      }
       j["footprint_margin"] = s.footprint_margin;
       j["max_speed"] = s.max_speed;
       break;
@@ -401,26 +505,57 @@ Json SuccessToJson(const SuccessSpec& s) {
       j["articulated"] = s.articulated;
       j["joint"] = s.joint;
       j["min_position"] = s.min_position;
+      j["released"] = s.released;
       break;
+    case SuccessSpec::Type::kUpright:
+      j["object"] = s.object;
+      j["max_tilt_deg"] = s.max_tilt_deg;
+      j["max_speed"] = s.max_speed;
+      break;
+    case SuccessSpec::Type::kCover:
+      j["object"] = s.object;
+      j["target"] = s.target;
+      j["min_fraction"] = s.min_fraction;
+      j["max_tilt_deg"] = s.max_tilt_deg;
+      j["max_gap"] = s.max_gap;
+      j["max_speed"] = s.max_speed;
+      break;
+    case SuccessSpec::Type::kAll: {
+      Json members = Json::array();
+      for (const SuccessSpec& c : s.all) members.push_back(SuccessToJson(c, true));
+      j["all"] = members;
+      break;
+    }
   }
   return j;
 }
 
 ExpertSpec ParseExpert(const JsonPath& j) {
   j.RequireKeys({"approach_height", "grasp_height_offset", "lift_height", "carry_height",
-                 "place_clearance", "retreat_height", "pull_distance", "handle_link", "align_yaw",
+                 "place_clearance", "retreat_height", "pull_distance", "turn_deg", "turn_step_deg",
+                 "handle_link", "align_yaw",
                  "max_step", "fine_step", "reach_tolerance", "pregrasp_opening", "close_steps",
                  "release_steps", "settle_steps", "max_phase_steps", "noise_std",
                  "rotation_noise_std"});
   ExpertSpec e;
   e.approach_height = NumberIn(j, "approach_height", e.approach_height, 0.0, kMaxHeight);
-  e.grasp_height_offset =
-      NumberIn(j, "grasp_height_offset", e.grasp_height_offset, -kMaxObjectSize, kMaxObjectSize);
+  if (j.Has("grasp_height_offset") && j["grasp_height_offset"].value().is_array()) {
+    const JsonPath a = j["grasp_height_offset"];
+    if (a.size() == 0) a.Fail("expected a number or a non-empty array of numbers");
+    for (size_t k = 0; k < a.size(); ++k) {
+      e.stage_grasp_height_offsets.push_back(a[k].Number(-kMaxObjectSize, kMaxObjectSize));
+    }
+  } else {
+    e.grasp_height_offset =
+        NumberIn(j, "grasp_height_offset", e.grasp_height_offset, -kMaxObjectSize, kMaxObjectSize);
+  }
   e.lift_height = NumberIn(j, "lift_height", e.lift_height, 0.0, kMaxHeight);
   e.carry_height = NumberIn(j, "carry_height", e.carry_height, 0.0, kMaxHeight);
   e.place_clearance = NumberIn(j, "place_clearance", e.place_clearance, 0.0, kMaxHeight);
   e.retreat_height = NumberIn(j, "retreat_height", e.retreat_height, 0.0, kMaxHeight);
   e.pull_distance = NumberIn(j, "pull_distance", e.pull_distance, 0.0, kMaxHeight);
+  e.turn_deg = NumberIn(j, "turn_deg", e.turn_deg, -360.0, 360.0);
+  e.turn_step_deg = NumberIn(j, "turn_step_deg", e.turn_step_deg, 0.1, 25.0);
   if (j.Has("handle_link")) e.handle_link = Name(j["handle_link"]);
   e.align_yaw = j.BoolOr("align_yaw", e.align_yaw);
   e.max_step = NumberIn(j, "max_step", e.max_step, 1e-4, kMaxStep);
@@ -438,12 +573,16 @@ ExpertSpec ParseExpert(const JsonPath& j) {
 
 Json ExpertToJson(const ExpertSpec& e) {
   return {{"approach_height", e.approach_height},
-          {"grasp_height_offset", e.grasp_height_offset},
+          {"grasp_height_offset", e.stage_grasp_height_offsets.empty()
+                                      ? Json(e.grasp_height_offset)
+                                      : Json(e.stage_grasp_height_offsets)},
           {"lift_height", e.lift_height},
           {"carry_height", e.carry_height},
           {"place_clearance", e.place_clearance},
           {"retreat_height", e.retreat_height},
           {"pull_distance", e.pull_distance},
+          {"turn_deg", e.turn_deg},
+          {"turn_step_deg", e.turn_step_deg},
           {"handle_link", e.handle_link},
           {"align_yaw", e.align_yaw},
           {"max_step", e.max_step},
@@ -520,10 +659,23 @@ TaskSpec ParseTask(const Json& json, const std::string& source) {
     t.physics.gravity = NumberIn(c, "gravity", t.physics.gravity, 0.0, 100.0);
     t.max_steps = IntIn(c, "max_steps", t.max_steps, 1, kMaxSteps);
   }
-  t.success = ParseSuccess(root["success"], t);
+  t.success = ParseSuccess(root["success"], t, /*nested=*/false);
   if (root.Has("expert")) t.expert = ParseExpert(root["expert"]);
-  if (t.success.type == SuccessSpec::Type::kJoint) {
-    const int i = t.ArticulatedIndex(t.success.articulated);
+  if (!t.expert.stage_grasp_height_offsets.empty()) {
+    const size_t stages = t.success.type == SuccessSpec::Type::kAll ? t.success.all.size() : 1;
+    if (t.expert.stage_grasp_height_offsets.size() != stages) {
+      throw InputError(source + ": expert.grasp_height_offset: " +
+                       std::to_string(t.expert.stage_grasp_height_offsets.size()) +
+                       " offsets for " + std::to_string(stages) + " stages of the expert");
+    }
+  }
+  std::vector<const SuccessSpec*> joints;
+  if (t.success.type == SuccessSpec::Type::kJoint) joints.push_back(&t.success);
+  for (const SuccessSpec& m : t.success.all) {
+    if (m.type == SuccessSpec::Type::kJoint) joints.push_back(&m);
+  }
+  for (const SuccessSpec* joint : joints) {
+    const int i = t.ArticulatedIndex(joint->articulated);
     const auto urdf = core::ResolveResource(t.articulated[i].spec.urdf);
     const sim::RobotModel model = sim::LoadUrdf(urdf);
     bool found = false;
@@ -563,7 +715,7 @@ Json TaskToJson(const TaskSpec& t) {
             {"solver_iterations", t.physics.solver_iterations},
             {"gravity", t.physics.gravity},
             {"max_steps", t.max_steps}}},
-          {"success", SuccessToJson(t.success)},
+          {"success", SuccessToJson(t.success, /*nested=*/false)},
           {"expert", ExpertToJson(t.expert)}};
 }
 

@@ -70,6 +70,25 @@ TEST_F(DemoTest, WorkerCountDoesNotChangeTheFileAndEveryDemoReplays) {
   EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
 }
 
+// Issue 9's tasks: one demo each is recorded and replays to the same states.
+class NewTaskDemoTest : public DemoTest, public ::testing::WithParamInterface<std::string> {};
+
+TEST_P(NewTaskDemoTest, RecordsAndReplays) {
+  const fs::path file = Generate("tasks/" + GetParam() + ".json", 1, 1);
+  const io::DemoReader reader(file);
+  ASSERT_EQ(reader.num_demos(), 1);
+  const ReplayResult r = ReplayDemo(file, 0);
+  EXPECT_LE(r.max_state_error, kReplayTolerance);
+  EXPECT_TRUE(r.stored_success);
+  EXPECT_EQ(r.replayed_success, r.stored_success);
+  EXPECT_EQ(r.steps, reader.Read(0).num_samples());
+}
+
+INSTANTIATE_TEST_SUITE_P(Tasks, NewTaskDemoTest,
+                         ::testing::Values("turn_on_stove", "close_pot", "put_both", "stove_moka",
+                                           "flip_pot"),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
+
 TEST_F(DemoTest, AKnownColourObjectLandsWhereTheCameraModelPutsIt) {
   // The pear is a green sphere: at step 0 the pixel where the stored front camera projects its
   // centre is green, in the stored image read back with row 0 at the top.

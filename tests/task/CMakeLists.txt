@@ -1,3 +1,3 @@
 axisbench_test(task_test
-  SOURCES task_spec_test.cpp placement_test.cpp success_test.cpp expert_test.cpp
+  SOURCES task_spec_test.cpp placement_test.cpp success_test.cpp predicate_test.cpp expert_test.cpp
   LIBS axisbench_task)

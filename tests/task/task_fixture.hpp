@@ -20,11 +20,18 @@ inline std::filesystem::path TasksDir() {
 
 inline TaskSpec Shipped(const std::string& name) { return LoadTask(TasksDir() / (name + ".json")); }
 
-// The tasks issue 4 asks for; every one must ship.
+// The tasks issues 4 and 9 ask for; every one must ship.
 inline const std::vector<std::string>& ShippedTaskNames() {
-  static const std::vector<std::string> names = {"pick_up_bowl",    "pick_up_bowl_lift",
-                                                 "pick_place_bowl", "pick_place_grape",
-                                                 "pick_up_pear",    "open_drawer"};
+  static const std::vector<std::string> names = {
+      "pick_up_bowl", "pick_up_bowl_lift", "pick_place_bowl", "pick_place_grape", "pick_up_pear",
+      "open_drawer",  "turn_on_stove",     "close_pot",       "put_both",         "stove_moka", "flip_pot"};
+  return names;
+}
+
+// The tasks issue 9 adds.
+inline const std::vector<std::string>& NewTaskNames() {
+  static const std::vector<std::string> names = {"turn_on_stove", "close_pot", "put_both",
+                                                 "stove_moka",    "flip_pot"};
   return names;
 }
 

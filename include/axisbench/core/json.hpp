@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <initializer_list>
 #include <string>
+#include <span>
 #include <string_view>
 
 #include <nlohmann/json_fwd.hpp>
@@ -47,6 +48,7 @@ class JsonPath {
 
   // Throws if this object has a key not in `allowed`.
   void RequireKeys(std::initializer_list<std::string_view> allowed) const;
+  void RequireKeys(std::span<const std::string_view> allowed) const;
 
   [[noreturn]] void Fail(const std::string& what) const;
 

@@ -10,6 +10,7 @@ namespace axisbench::eval {
 struct RenderViewsOptions {
   double azimuth_offset_deg = 0.0;  // added to the task's front camera azimuth
   uint64_t seed = 0;                // initial placement drawn from the task's spawn regions
+  int expert_steps = 0;             // first run the scripted expert this many control steps
   bool depth = false;               // also front_depth.png / wrist_depth.png (grey, near = light)
   bool segmentation = false;        // also front_seg.png / wrist_seg.png (one colour per body)
 };

@@ -13,20 +13,30 @@
 
 namespace axisbench::task {
 
-// One episode's expert. What it does follows from the task's success predicate:
+// One episode's expert. What it does follows from the task's success predicate; an `all`
+// predicate is a sequence of stages, one per member in order, each run as below:
 // - contact, lift:  approach -> descend -> close -> lift -> hold;
-// - place:          approach -> descend -> close -> lift -> carry -> lower -> release ->
-//                   retreat -> finished;
+// - place, inside, cover: approach -> descend -> close -> lift -> carry -> lower -> release ->
+//                   retreat -> (next stage or) finished;
 // - joint (drawer): approach (above the handle) -> descend (fingers around the handle) ->
-//                   close -> pull (along the handle link's +x) -> hold.
+//                   close -> pull (along the handle link's +x) -> hold;
+// - joint with turn_deg != 0 (knob): approach -> descend -> close -> turn (the TCP about the
+//                   handle link's z axis) -> release -> retreat -> (next stage or) finished.
+// - upright (a pot lying on its side): approach (above the handle nearer the robot) ->
+//                   descend -> close (fingers across the handle) -> turn (tip the pot up about
+//                   its bottom edge on the table, the TCP on the arc and turning with it, until
+//                   its axis is vertical) -> release -> retreat (back along the tool axis) ->
+//                   (next stage or) finished. Only pots (with handles) have this plan.
 // Each motion phase servoes the commanded TCP target toward a waypoint in straight lines of at
-// most max_step (fine_step near objects) per step, holding the orientation the episode began
-// with (turned about z first with align_yaw), and ends when target and measured TCP are within
-// reach_tolerance of it (or the target is and settle_steps have passed). Waypoints before the
-// grasp follow the object's current pose; the place waypoints keep the object-in-hand offset
-// measured at the end of the lift. The fingers stay at pregrasp_opening until closing, and the
-// close ramps the command to closed over close_steps. A phase that takes more than
-// max_phase_steps ends the expert as failed.
+// most max_step (fine_step near objects) per step, holding the stage's orientation (turned
+// about z first with align_yaw, at most kMaxRotationStep per step), and ends when target and
+// measured TCP are within reach_tolerance of it (or the target is and settle_steps have
+// passed). Waypoints before the grasp follow the object's current pose; the place waypoints
+// keep the object-in-hand offset measured at the end of the lift. `inside` lowers the object
+// onto the container's floor; several `inside` stages into one container use equal slots
+// along the container's longer side, in stage order. The fingers stay at pregrasp_opening
+// until closing, and the close ramps the command to closed over close_steps. A phase that
+// takes more than max_phase_steps ends the expert as failed.
 // With noise_std / rotation_noise_std > 0, Gaussian noise from the seeded generator is added to
 // every action's translation / rotation components; the plan itself is noise-free and the
 // next action undoes the previous step's noise.
@@ -42,6 +52,7 @@ class Expert {
     kRelease,
     kRetreat,
     kPull,
+    kTurn,
     kHold,      // done, gripper closed, holding still (contact, lift, joint tasks)
     kFinished,  // done, gripper open, holding still (place tasks)
     kFailed,    // done: a phase ran out of steps; gripper open, holding still
@@ -58,6 +69,7 @@ class Expert {
   bool failed() const { return phase_ == Phase::kFailed; }
   Phase phase() const { return phase_; }
   int steps() const { return steps_; }  // Act calls so far
+  int stage() const { return stage_; }  // index of the current stage (member of an `all`)
   // One line per phase change: "step 12: descend -> close, TCP at (0.512, 0.100, 0.028)".
   const std::vector<std::string>& log() const { return log_; }
 
@@ -69,6 +81,8 @@ class Expert {
     double step;          // m per control step
     double gripper;       // command in [-1, 1]
   };
+  const SuccessSpec& Stage() const { return *stages_[stage_]; }
+  void AlignYaw(const sim::World& world);
   Goal CurrentGoal(const sim::World& world) const;
   core::Pose GraspFrame(const sim::World& world) const;  // object body frame or handle link
   Eigen::Vector3d GraspPoint(const sim::World& world) const;
@@ -77,6 +91,8 @@ class Expert {
   Phase NextAfter(Phase phase) const;
 
   const TaskSpec* task_;
+  std::vector<const SuccessSpec*> stages_;  // the predicate, or the members of its `all`
+  int stage_ = 0;
   core::Rng rng_;
   Phase phase_ = Phase::kApproach;
   int steps_ = 0;
@@ -89,6 +105,15 @@ class Expert {
   Eigen::Vector3d p_W_hold_ = Eigen::Vector3d::Zero();             // waypoint of hold/finish phases
   Eigen::Vector3d p_W_place_ = Eigen::Vector3d::Zero();            // TCP waypoint at release
   Eigen::Vector3d pull_axis_W_ = Eigen::Vector3d::UnitX();         // handle +x at the grasp
+  // Turning: the TCP turns by turn_total_ about the line through turn_pivot_W_ along
+  // turn_axis_W_ (the knob's axis through the TCP, or a lying pot's bottom edge on the table),
+  // from the pose it had when the turn began.
+  Eigen::Vector3d turn_axis_W_ = Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d turn_pivot_W_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d turn_start_W_ = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d R_W_turn_start_ = Eigen::Matrix3d::Identity();
+  double turn_total_ = 0.0;  // rad
+  double turned_ = 0.0;      // rad turned so far
   double pregrasp_command_ = -1.0;                                 // gripper command before closing
   Eigen::Vector2d tcp_minus_object_xy_ = Eigen::Vector2d::Zero();  // held object offset, m
   double tcp_above_object_bottom_ = 0.0;                           // held object, m

@@ -32,8 +32,24 @@ InitialPlacement SampleInitialPlacement(const TaskSpec& task, core::Rng& rng);
 // Every thing at its default, or at its first region's centre (and mid yaw) if it has none.
 InitialPlacement DefaultPlacement(const TaskSpec& task);
 
-// Radius (m) of the disc about an object's xy that holds its footprint on the table.
+// Radius (m) of the disc about an object's xy that holds its footprint on the table (a pot's
+// handles included).
 double FootprintRadius(const sim::ObjectSpec& object);
+
+// Height (m) of an upright object from its lowest to its highest point.
+double ObjectHeight(const sim::ObjectSpec& object);
+
+// The inner volume of a container (basket, pot, bowl) in its body frame, measured from its
+// lowest point: a rectangle (basket) or a disc (pot, bowl) from the floor's top up to the rim.
+struct ContainerInterior {
+  bool rectangular = false;
+  Eigen::Vector2d half_extent = Eigen::Vector2d::Zero();  // m, rectangle half sides (basket)
+  double radius = 0.0;                                    // m, disc (pot, bowl)
+  double floor = 0.0;                                     // m, floor top above the bottom
+  double rim = 0.0;                                       // m, rim above the bottom
+};
+// Whether `object` has an inner volume (basket, pot, bowl); fills `out` if so.
+bool Interior(const sim::ObjectSpec& object, ContainerInterior* out);
 
 // The world of the task with things where `placement` puts them. Throws InputError if the
 // placement does not match the task (wrong counts).

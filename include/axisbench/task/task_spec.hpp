@@ -90,30 +90,50 @@ struct SuccessSpec {
     kLift,     // `object`'s centre of mass at least `height` above its resting height
     kPlace,    // `object`'s COM over `target`'s footprint, at rest, gripper not touching it
     kJoint,    // joint `joint` of articulated `articulated` at least `min_position`
+    kUpright,  // `object`'s z axis within max_tilt_deg of vertical, at rest, released
+    kInside,   // `object`'s COM inside container `target`'s inner volume, at rest, released
+    kCover,    // `object` (a lid) covers min_fraction of `target`'s opening, seated, released
+    kAll,      // every predicate of `all` at once
   };
   Type type = Type::kContact;
-  std::string object;              // contact, lift, place
-  std::string target;              // place: an object of the task
+  std::string object;              // contact, lift, place, upright, inside, cover
+  std::string target;              // place, inside, cover: an object of the task; place: or
+                                   // an articulated object, with target_link
+  std::string target_link;         // place on an articulated object: the link whose origin is
+                                   // the centre of the target disc and its top
+  double target_radius = 0.05;     // place on an articulated object: m, the disc's radius
   std::string articulated;         // joint
   std::string joint;               // joint
   double height = 0.05;            // lift: m above the resting COM height
   bool require_contact = true;     // lift: the gripper must touch the object too
-  double footprint_margin = 0.0;   // place: m the target's footprint is shrunk by (> 0 stricter)
-  double max_speed = 0.02;         // place: m/s, the object's COM speed "at rest"
+  double footprint_margin = 0.0;   // place, inside: m the footprint is shrunk by (> 0 stricter)
+  double max_speed = 0.02;         // place, upright, inside, cover: m/s, COM speed "at rest"
   double min_position = 0.10;      // joint: m (prismatic) or rad (revolute)
+  bool released = false;           // joint: the gripper must not touch the articulated object
+  double max_tilt_deg = 15.0;      // upright, cover: degrees between the body z axis and vertical
+  double min_fraction = 0.7;       // cover: fraction of the opening's area under the lid disc
+  double max_gap = 0.01;           // cover: m, lid bottom at most this above (or below) the rim
   double contact_distance = 1e-3;  // m, a gap below this counts as touching
   int hold_steps = 1;              // consecutive control steps the condition must hold
+  std::vector<SuccessSpec> all;    // all: the conjoined predicates (their hold_steps unused)
 };
 
 // Scripted expert parameters (expert.hpp). Heights are of the tool-centre point (TCP).
 struct ExpertSpec {
   double approach_height = 0.10;       // m above the grasp point before descending
   double grasp_height_offset = 0.0;    // m, grasp TCP height relative to the object's COM
+  // One offset per stage (member of an `all`) instead; empty = grasp_height_offset for all.
+  std::vector<double> stage_grasp_height_offsets;
   double lift_height = 0.15;           // m the TCP rises after closing
   double carry_height = 0.10;          // m, held object's bottom above the target's top in transit
   double place_clearance = 0.01;       // m, held object's bottom above the target's top at release
   double retreat_height = 0.10;        // m the TCP rises after releasing
   double pull_distance = 0.15;         // m the TCP moves along the handle's +x (drawer)
+  // Joint tasks: with turn_deg != 0 the expert turns the TCP about the handle link's z axis
+  // (the knob's joint axis) by turn_deg, turn_step_deg per step, then releases and retreats,
+  // instead of pulling.
+  double turn_deg = 0.0;
+  double turn_step_deg = 5.0;
   std::string handle_link = "handle";  // articulated link whose origin is the grasp point
   // Turn the TCP about world z at the start so that the fingers close along the grasp frame's
   // y axis (the object's body frame, or the handle link); false keeps the home orientation.
