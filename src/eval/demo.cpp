@@ -194,7 +194,26 @@ ReplayResult ReplayDemo(const fs::path& file, int k) {
   const io::DemoRecord demo = reader.Read(k);
   const core::Json env = core::Json::parse(reader.env_args());
   const task::TaskSpec task = task::ParseTask(env.at("task"), file.string() + ": env_args.task");
-  sim::World world(task::MakeWorldSpec(task, task::DefaultPlacement(task)));
+  // The episode's own placement (where articulated bases stand, which the state does not
+  // hold, and the bodies' creation poses): recomputed from the run seed, the episode found by
+  // the expert seed its generator drew after the placement (RunDemoWorker).
+  task::InitialPlacement placement = task::DefaultPlacement(task);
+  const uint64_t run_seed = env.at("seed").get<uint64_t>();
+  const int episodes = env.at("episodes").get<int>();
+  bool found = false;
+  for (int i = 0; i < episodes && !found; ++i) {
+    core::Rng rng = core::Rng::ForEpisode(run_seed, static_cast<uint64_t>(i));
+    task::InitialPlacement p = task::SampleInitialPlacement(task, rng);
+    if (rng.NextU64() == demo.seed) {
+      placement = std::move(p);
+      found = true;
+    }
+  }
+  if (!found) {
+    throw InputError(file.string() + ": demo_" + std::to_string(k) + ": no episode of run seed " +
+                     std::to_string(run_seed) + " has expert seed " + std::to_string(demo.seed));
+  }
+  sim::World world(task::MakeWorldSpec(task, placement));
   const int S = demo.state_size;
   if (S != world.state_size()) {
     throw InputError(file.string() + ": demo_" + std::to_string(k) + ": states have " +

@@ -345,7 +345,13 @@ void Expert::Enter(Phase next, const sim::World& world) {
         const Eigen::Vector3d axis = z_O.cross(Eigen::Vector3d::UnitZ());
         AXB_CHECK(axis.norm() > 1e-6, "the pot is upright already");
         turn_axis_W_ = axis.normalized();
+        // All the way to vertical, or turn_deg of it: past the bottom edge the pot falls the
+        // rest of the way onto its bottom once released, and the arm stays clear of the
+        // wrist's limits near a horizontal tool.
         turn_total_ = std::acos(std::clamp(z_O.z(), -1.0, 1.0));
+        if (task_->expert.turn_deg != 0.0) {
+          turn_total_ = std::min(turn_total_, std::abs(task_->expert.turn_deg) * M_PI / 180.0);
+        }
       }
       break;
     }

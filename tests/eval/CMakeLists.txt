@@ -1,1 +1,1 @@
-axisbench_test(eval_test SOURCES demo_test.cpp observer_test.cpp episode_test.cpp evaluate_test.cpp LIBS axisbench_eval)
+axisbench_test(eval_test SOURCES demo_test.cpp sweep_test.cpp observer_test.cpp episode_test.cpp evaluate_test.cpp LIBS axisbench_eval)

@@ -36,8 +36,10 @@ struct ReplayResult {
   }
 };
 
-// Replays demo_<k> of `file`: restores its first state, executes the stored actions and
-// compares each state before an action with the stored one.
+// Replays demo_<k> of `file`: rebuilds the episode's world (its placement recomputed from the
+// run seed in env_args, the episode identified by the demo's expert seed; articulated bases
+// stand where they stood), restores its first state, executes the stored actions and compares
+// each state before an action with the stored one. Throws InputError if no episode matches.
 ReplayResult ReplayDemo(const std::filesystem::path& file, int k);
 
 }  // namespace axisbench::eval
