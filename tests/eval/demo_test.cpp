@@ -71,10 +71,12 @@ TEST_F(DemoTest, WorkerCountDoesNotChangeTheFileAndEveryDemoReplays) {
 }
 
 // Issue 9's tasks: one demo each is recorded and replays to the same states. Only close_pot
-// replays bit for bit today; the others (like the older open_drawer) diverge after tens of
-// steps (first in an object's sleep timer, at the 2 s sleep threshold), so they are listed
-// disabled until World::SetState restores everything the physics carries:
-//   eval_test --gtest_also_run_disabled_tests --gtest_filter='*NewTaskDemo*'.
+// replays bit for bit today; the others (like the older open_drawer, which the CLI's `replay`
+// also fails) diverge after tens of steps, although the same expert, placement and float32
+// actions replay exactly in a plain in-process loop from a fresh world: the divergence lies in
+// the demo/replay path (World::SetState, the worker process), not in the tasks. They are listed
+// disabled until that is found:
+//   eval_test --gtest_also_run_disabled_tests --gtest_filter='*NewTaskDemo*'
 class NewTaskDemoTest : public DemoTest, public ::testing::WithParamInterface<std::string> {};
 
 TEST_P(NewTaskDemoTest, RecordsAndReplays) {
