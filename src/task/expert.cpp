@@ -164,11 +164,11 @@ core::Pose Expert::GraspFrame(const sim::World& world) const {
   const int i = world.ObjectIndex(s.object);
   const core::Pose X_WO = world.ObjectPose(i);
   if (s.type != SuccessSpec::Type::kUpright) return X_WO;
-  // A pot's handle: the one nearer the robot base, grasped 3/4 of the way out; y along the
+  // A pot's handle: the one nearer the robot base, grasped 85 % of the way out; y along the
   // pot's axis (levelled), so the fingers close across the handle's thickness.
   const sim::ObjectSpec& pot = world.spec().objects[i];
   const double r = pot.size.x(), t = pot.size.y();
-  const double out = r - t / 2 + 0.75 * sim::kPotHandleLength;
+  const double out = r - t / 2 + 0.85 * sim::kPotHandleLength;
   const double z = pot.size.z() - sim::kPotHandleHeightBelowRim - world.object_geometry(i).com_height;
   const Eigen::Vector3d a = X_WO * Eigen::Vector3d(out, 0, z), b = X_WO * Eigen::Vector3d(-out, 0, z);
   core::Pose X = core::Pose::Identity();

@@ -298,35 +298,38 @@ namespace {
 
 // A zero-action policy (no motion, gripper command 0) over a 4 x 4 grid of the first object's
 // (or the articulated object's) spawn area, others at their defaults, scores 0 on every new task.
-TEST(ZeroActionTest, NewTasksScoreZeroOverAGrid) {
+class ZeroActionTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ZeroActionTest, ScoresZeroOverAGrid) {
   constexpr int kGrid = 4;
-  for (const std::string& name : testing::NewTaskNames()) {
-    const TaskSpec task = Shipped(name);
-    const bool object = !task.objects.empty();
-    const Spawn& spawn = object ? task.objects[0].spawn : task.articulated[0].spawn;
-    Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e9), hi = -lo;
-    for (const auto& r : spawn.regions) {
-      lo = lo.cwiseMin(r.center - r.extent / 2);
-      hi = hi.cwiseMax(r.center + r.extent / 2);
-    }
-    int successes = 0;
-    for (int ix = 0; ix < kGrid; ++ix) {
-      for (int iy = 0; iy < kGrid; ++iy) {
-        InitialPlacement p = DefaultPlacement(task);
-        Placement& moved = object ? p.objects[0] : p.articulated[0];
-        moved.xy = lo + (hi - lo).cwiseProduct(Eigen::Vector2d(ix, iy) / (kGrid - 1));
-        sim::World w(MakeWorldSpec(task, p));
-        SuccessTracker tracker(task);
-        for (int t = 0; t < task.max_steps && !tracker.success(); ++t) {
-          w.Step(sim::Action::Zero());
-          tracker.Update(w);
-        }
-        successes += tracker.success();
-      }
-    }
-    EXPECT_EQ(successes, 0) << name;
+  const TaskSpec task = Shipped(GetParam());
+  const bool object = !task.objects.empty();
+  const Spawn& spawn = object ? task.objects[0].spawn : task.articulated[0].spawn;
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e9), hi = -lo;
+  for (const auto& r : spawn.regions) {
+    lo = lo.cwiseMin(r.center - r.extent / 2);
+    hi = hi.cwiseMax(r.center + r.extent / 2);
   }
+  int successes = 0;
+  for (int ix = 0; ix < kGrid; ++ix) {
+    for (int iy = 0; iy < kGrid; ++iy) {
+      InitialPlacement p = DefaultPlacement(task);
+      Placement& moved = object ? p.objects[0] : p.articulated[0];
+      moved.xy = lo + (hi - lo).cwiseProduct(Eigen::Vector2d(ix, iy) / (kGrid - 1));
+      sim::World w(MakeWorldSpec(task, p));
+      SuccessTracker tracker(task);
+      for (int t = 0; t < task.max_steps && !tracker.success(); ++t) {
+        w.Step(sim::Action::Zero());
+        tracker.Update(w);
+      }
+      successes += tracker.success();
+    }
+  }
+  EXPECT_EQ(successes, 0);
 }
+
+INSTANTIATE_TEST_SUITE_P(NewTasks, ZeroActionTest, ::testing::ValuesIn(testing::NewTaskNames()),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
 
 }  // namespace
 }  // namespace axisbench::task

@@ -14,8 +14,9 @@ namespace axisbench::task {
 // - lift: the object's centre of mass is `height` above its resting COM height on the table
 //   top (and, with require_contact, the gripper touches it);
 // - place: the object's COM lies over the target's footprint (its disc, or its box's
-//   rectangle, shrunk by footprint_margin), its COM speed is below max_speed, and the gripper
-//   does not touch it;
+//   rectangle, shrunk by footprint_margin; for an articulated target, the disc of
+//   target_radius about target_link's origin), its COM speed is below max_speed, and the
+//   gripper does not touch it;
 // - joint: the articulated object's joint is at min_position or beyond (and, with released,
 //   the gripper does not touch the articulated object);
 // - upright: the object's body z axis is within max_tilt_deg of world +z, its COM speed is
