@@ -159,8 +159,8 @@ def test_study_summary_page_shows_every_figure(tmp_path):
     page = tmp_path / "summary.html"
     run(BINARY, "page", summary, "--out", page)
     figures = re.findall(r"^!\[[^\]]*\]\(([^)]+)\)$", summary.read_text(), re.M)
-    # Every figure the study wrote: per-seed, pooled and difference heatmaps, the oracle's.
-    assert figures == json.loads((summary.parent / "summary.json").read_text())["pngs"]
+    # Every figure the study runner wrote: bars, pooled and difference heatmaps.
+    assert figures == json.loads((summary.parent / "summary.json").read_text())["figures"]
     images = check_page(page, tmp_path)
     assert images == [png_size(summary.parent / f) for f in figures]
-    assert "<h2>Pooled over seeds</h2>" in page.read_text()
+    assert "<h2>Cost</h2>" in page.read_text() and "<h2>Figures</h2>" in page.read_text()
