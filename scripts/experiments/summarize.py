@@ -10,6 +10,7 @@ an error are left out of every rate (as report.json does) and counted.
 import hashlib
 import json
 import math
+import os
 import pathlib
 import re
 import shutil
@@ -313,7 +314,7 @@ def write(st, runner, out, binary):
                                              for s in seeds).encode()).hexdigest()[:16]
                 merged = merged_run(run_dirs, reports / tag,
                                     f"{v['label']}, {len(seeds)} seed(s) pooled", binary)
-                entry["report_dir"] = str(merged)
+                entry["report_dir"] = os.path.relpath(merged, study_mod.ROOT)  # no host paths
                 for png in sorted(merged.glob("heatmap_*.png")):
                     name = f"heatmap_{e['name']}_{v['name']}_{png.stem[len('heatmap_'):]}.png"
                     shutil.copyfile(png, out / name)
@@ -327,8 +328,9 @@ def write(st, runner, out, binary):
             if a in ev["variants"] and b in ev["variants"] and "report_dir" in ev["variants"][a]:
                 dest = reports / (pathlib.Path(ev["variants"][a]["report_dir"]).name + "_vs_" +
                                   pathlib.Path(ev["variants"][b]["report_dir"]).name)
-                subprocess.run([binary, "report", ev["variants"][a]["report_dir"], "--compare",
-                                ev["variants"][b]["report_dir"], "--out", str(dest)],
+                subprocess.run([binary, "report", str(study_mod.resolve(ev["variants"][a]["report_dir"])),
+                                "--compare", str(study_mod.resolve(ev["variants"][b]["report_dir"])),
+                                "--out", str(dest)],
                                check=True, stdout=subprocess.DEVNULL)
                 for png in sorted(dest.glob("compare_*.png")):
                     name = f"compare_{e['name']}_{b}_minus_{a}_{png.stem[len('compare_'):]}.png"
