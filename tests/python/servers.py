@@ -1,10 +1,13 @@
-"""The reference policy server as a test fixture, shared by the Python tests."""
+"""Helpers shared by the Python tests: the reference policy server as a fixture, and the rule
+for tests that need a system component (Slurm, Chromium)."""
 
 import contextlib
 import os
 import pathlib
 import select
 import subprocess
+
+import pytest
 
 ROOT = pathlib.Path(os.environ.get("AXISBENCH_ROOT") or pathlib.Path(__file__).resolve().parents[2])
 START_TIMEOUT_S = 60.0  # until serve_policy.py prints its address (torch imports are slow)
@@ -23,3 +26,13 @@ def policy_server(*args, start_timeout_s=START_TIMEOUT_S):
     finally:
         proc.terminate()
         proc.wait(timeout=STOP_TIMEOUT_S)
+
+
+def require(condition, reason):
+    """Skips the test unless `condition`; fails instead where AXISBENCH_REQUIRE_SYSTEM_TESTS=1
+    (CI, which installs every package, so there a missing component is a failure)."""
+    if condition:
+        return
+    if os.environ.get("AXISBENCH_REQUIRE_SYSTEM_TESTS") == "1":
+        pytest.fail(f"{reason} (AXISBENCH_REQUIRE_SYSTEM_TESTS=1: this test must run)")
+    pytest.skip(reason)

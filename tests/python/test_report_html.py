@@ -15,7 +15,7 @@ import tempfile
 import cv2
 import numpy as np
 import pytest
-from servers import policy_server  # noqa: E402
+from servers import policy_server, require  # noqa: E402
 
 ROOT = pathlib.Path(os.environ.get("AXISBENCH_ROOT") or pathlib.Path(__file__).resolve().parents[2])
 BINARY = pathlib.Path(os.environ.get("AXISBENCH_BINARY", str(ROOT / "build/src/app/axisbench")))
@@ -35,14 +35,6 @@ MIN_INK_FRACTION = 0.05   # of the screenshot's pixels that are not the white pa
 MIN_COLOURS = 64          # distinct colours in the screenshot (text only would give few)
 BUDGET_MS = 10000         # virtual time for the page to load its images and videos
 BROWSER_TIMEOUT_S = 180
-
-
-def require(condition, reason):
-    if condition:
-        return
-    if os.environ.get("AXISBENCH_REQUIRE_SYSTEM_TESTS") == "1":
-        pytest.fail(f"{reason} (AXISBENCH_REQUIRE_SYSTEM_TESTS=1: this test must run)")
-    pytest.skip(reason)
 
 
 def chromium(*args):

@@ -23,7 +23,7 @@ import tempfile
 import time
 
 import pytest
-from servers import policy_server  # noqa: E402
+from servers import policy_server, require  # noqa: E402
 
 ROOT = pathlib.Path(os.environ.get("AXISBENCH_ROOT") or pathlib.Path(__file__).resolve().parents[2])
 BINARY = pathlib.Path(os.environ.get("AXISBENCH_BINARY", str(ROOT / "build/src/app/axisbench")))
@@ -43,14 +43,6 @@ SWEEP_DEADLINE_S = 600.0  # s: one submission, array and merge, from sbatch to t
 DAEMON_STOP_S = 20.0     # s: from SIGTERM to exit, before SIGKILL
 DRAIN_S = 60.0           # s: from scancel of what is left to an empty queue
 POLL_S = 0.1             # s: between two looks at the queue or a file
-
-
-def require(condition, reason):
-    if condition:
-        return
-    if os.environ.get("AXISBENCH_REQUIRE_SYSTEM_TESTS") == "1":
-        pytest.fail(f"{reason} (AXISBENCH_REQUIRE_SYSTEM_TESTS=1: this test must run)")
-    pytest.skip(reason)
 
 
 def free_port():
