@@ -10,7 +10,15 @@ channels; an overlay cue (AxisGuide drawn onto the RGB) replaces the RGB instead
 channels; a rays cue (plucker, float32 h×w×6: ray direction and moment in the base frame, at
 the view's size or its own, e.g. plucker_64) adds 6 float channels, taken as they are when
 recorded at image_size², else resampled to it (resize_rays: the same area averaging, the
-directions renormalised), not scaled. Only the first convolution widens.
+directions renormalised), not scaled. Image cues widen the first convolution. Rays enter by
+config `ray_fusion`: `embed` (what train_bc.py writes) runs them through their own per-pixel
+MLP (two linear layers, RAY_EMBED wide, ReLU), averaged over the image into a camera
+embedding that joins the view's image features; `concat` (checkpoints without the key) stacks
+them into the first convolution with the RGB. With `concat` the viewpoint study's ray models
+fitted the demonstrations only once proprioception gave the direction away: the six smooth,
+camera-wide channels swamp the keypoint maps, whose softmax then points where the rays do
+rather than at the bowl. With `embed` the image path is the RGB baseline's, and the camera
+comes in as a pose-like vector the MLP can combine with the keypoints.
 Checkpoints of the first format (`cue`: true) read as cues [axis_cue]. Plus proprioception:
 TCP position (3),
 TCP orientation as the first two columns of its rotation matrix (6; the axis-angle itself
@@ -45,6 +53,8 @@ VIEWS = {
 }
 STATE_KEY = "observation/state"
 CUE_KINDS = ("image", "overlay", "rays")
+RAY_FUSIONS = ("embed", "concat")
+RAY_EMBED = 32  # width of the rays' per-pixel MLP and of the camera embedding (ray_fusion embed)
 
 DEFAULT_CONFIG = {
     "views": ["front", "wrist"],
@@ -124,14 +134,23 @@ def check_cues(cues):
         raise ValueError("at most one overlay cue: each replaces the RGB")
 
 
-def view_channels(config) -> int:
-    cues = config_cues(config)
-    return 3 + sum(3 for c in cues if c["kind"] == "image") + \
-        sum(6 for c in cues if c["kind"] == "rays")
+def ray_fusion(config) -> str:
+    """How the config's rays enter the network; `concat` for checkpoints written before the key
+    existed."""
+    fusion = config.get("ray_fusion", "concat")
+    if fusion not in RAY_FUSIONS:
+        raise ValueError(f"ray_fusion {fusion!r}: expected one of {', '.join(RAY_FUSIONS)}")
+    return fusion
 
 
 def rays_channels(config) -> int:
     return sum(6 for c in config_cues(config) if c["kind"] == "rays")
+
+
+def view_channels(config) -> int:
+    """Input channels of a view's first convolution."""
+    images = 3 + sum(3 for c in config_cues(config) if c["kind"] == "image")
+    return images + (rays_channels(config) if ray_fusion(config) == "concat" else 0)
 
 
 def resize_rays(rays: np.ndarray, size: int) -> np.ndarray:
@@ -224,7 +243,11 @@ ENCODERS = ("spatial_softmax", "pooled")
 
 
 class ViewEncoder(nn.Module):
-    def __init__(self, in_channels: int, channels, image_size: int, encoder="spatial_softmax"):
+    """(N, in_channels + rays, S, S) -> (N, out_dim): the image features, then (with rays > 0,
+    ray_fusion embed) the camera embedding of the last `rays` channels."""
+
+    def __init__(self, in_channels: int, channels, image_size: int, encoder="spatial_softmax",
+                 rays: int = 0):
         super().__init__()
         if encoder not in ENCODERS:
             raise ValueError(f"encoder {encoder!r}: expected one of {', '.join(ENCODERS)}")
@@ -245,10 +268,23 @@ class ViewEncoder(nn.Module):
             self.pool = nn.AdaptiveAvgPool2d(1)
             self.out_dim = c4
         self.encoder = encoder
+        self.rays = rays
+        if rays:
+            # Linear layers over channels-last pixels rather than 1x1 convolutions: torch's 1x1
+            # convolution sums in an order that depends on the thread count, so a checkpoint
+            # served with one thread would not reproduce its training probe exactly.
+            self.ray_mlp = nn.Sequential(nn.Linear(rays, RAY_EMBED), nn.ReLU(inplace=True),
+                                         nn.Linear(RAY_EMBED, RAY_EMBED), nn.ReLU(inplace=True))
+            self.out_dim += RAY_EMBED
 
     def forward(self, x):
+        if self.rays:
+            x, rays = x[:, :-self.rays].contiguous(), x[:, -self.rays:].permute(0, 2, 3, 1)
         x = self.conv(x)
-        return self.keypoints(x) if self.encoder == "spatial_softmax" else self.pool(x).flatten(1)
+        x = self.keypoints(x) if self.encoder == "spatial_softmax" else self.pool(x).flatten(1)
+        if self.rays:
+            x = torch.cat([x, self.ray_mlp(rays.contiguous()).mean(dim=(1, 2))], dim=1)
+        return x
 
 
 class BCNet(nn.Module):
@@ -257,9 +293,10 @@ class BCNet(nn.Module):
     def __init__(self, config):
         super().__init__()
         self.config = dict(config)
+        embedded = rays_channels(config) if ray_fusion(config) == "embed" else 0
         self.encoders = nn.ModuleList(
             ViewEncoder(view_channels(config), config["channels"], config["image_size"],
-                        config.get("encoder", "spatial_softmax"))
+                        config.get("encoder", "spatial_softmax"), rays=embedded)
             for _ in config["views"])
         features = sum(e.out_dim for e in self.encoders) + STATE_DIM
         hidden = config["hidden"]

@@ -3,13 +3,14 @@
 
     train_bc.py demos.hdf5 --out policy.pt [--cues NAME,...] [--cue] [--views front,wrist]
         [--image-size 96] [--chunk 1] [--epochs 10] [--batch-size 64] [--lr 1e-3] [--seed 0]
-        [--shift 4] [--encoder spatial_softmax|pooled] [--cache DIR]
+        [--shift 4] [--encoder spatial_softmax|pooled] [--ray-fusion embed|concat] [--cache DIR]
 
 Reads every data/demo_k (scripts/inspect_demos.py documents the layout): the RGB of each view
 in --views (front = obs/agentview_rgb, wrist = obs/eye_in_hand_rgb), with --cues each named
-cue of each view (obs/<view>_<name>) stacked channel-wise as bc_model.py describes (image cues
-add 3 channels, plucker rays 6, an overlay cue replaces the RGB; the kind comes from the file's
-`cues` attribute), --cue being --cues axis_cue. Every input is brought to --image-size²: rays
+cue of each view (obs/<view>_<name>) as bc_model.py describes (image cues add 3 channels, an
+overlay cue replaces the RGB, plucker rays go through their own encoder into a camera embedding,
+or with --ray-fusion concat into the first convolution; the kind comes from the file's `cues`
+attribute), --cue being --cues axis_cue. Every input is brought to --image-size²: rays
 recorded at that size (plucker_64 with --image-size 64) are used as they are, rays of another
 size (plucker at the camera's 256²) are resampled to it (bc_model.resize_rays: area averaging,
 directions renormalised: the rays of the scaled camera within 1e-4 from 256² to 64²); and
@@ -193,6 +194,9 @@ def parse_args(argv=None):
     p.add_argument("--hidden", type=int, default=256, help="MLP width")
     p.add_argument("--encoder", choices=bc_model.ENCODERS, default="spatial_softmax",
                    help="image encoder: spatial-softmax keypoints, or global average pooling")
+    p.add_argument("--ray-fusion", choices=bc_model.RAY_FUSIONS, default="embed",
+                   help="rays cues: their own encoder pooled into a camera embedding (embed), or "
+                        "stacked into the first convolution with the RGB (concat, the old way)")
     p.add_argument("--epochs", type=int, default=10)
     p.add_argument("--batch-size", type=int, default=64)
     p.add_argument("--lr", type=float, default=1e-3)
@@ -228,6 +232,8 @@ def parse_args(argv=None):
     args.config = {"views": views, "cues": cues, "image_size": args.image_size,
                    "chunk": args.chunk, "channels": channels, "hidden": args.hidden,
                    "encoder": args.encoder}
+    if bc_model.rays_channels(args.config):
+        args.config["ray_fusion"] = args.ray_fusion
     return args
 
 

@@ -24,7 +24,7 @@ PLOT_KEYS = {"name", "title", "eval", "split", "x_label", "series"}
 SPLITS = ("in_distribution", "novel", "novel_interior", "novel_exterior", "overall")
 DATASET_KEYS = {"task", "episodes", "seed", "azimuths", "cues", "workers"}
 TRAIN_KEYS = {"epochs", "image_size", "batch_size", "lr", "weight_decay", "chunk", "channels",
-              "hidden", "shift", "encoder", "threads"}
+              "hidden", "shift", "encoder", "ray_fusion", "threads"}
 VARIANT_KEYS = {"name", "label", "dataset", "views", "cues", "train", "sweep"}
 EVAL_KEYS = {"name", "label", "sweep", "overrides", "variants"}
 REFERENCE_KEYS = {"name", "label", "server", "privileged", "evals", "task"}

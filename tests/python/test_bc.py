@@ -241,7 +241,8 @@ def test_checkpoint_records_its_cues_and_reloads_exactly(trained_with_cues):
     predictor = bc_model.Predictor(ckpt)
     assert predictor.config["cues"] == [{"name": "plucker", "kind": "rays"},
                                         {"name": "reticle", "kind": "image"}]
-    assert predictor.model.encoders[0].conv[0].in_channels == 3 + 6 + 3
+    assert predictor.model.encoders[0].conv[0].in_channels == 3 + 3  # RGB + reticle
+    assert predictor.model.encoders[0].rays == 6  # the rays: the camera embedding
     probe = predictor.checkpoint["probe"]
     assert probe["rays"][0].dtype == np.float32 and probe["rays"][0].shape[-1] == 6
     again = predictor.predict(probe["views"], probe["state"], probe["rays"])
@@ -351,7 +352,9 @@ def test_plucker_64_trains_at_its_size_and_is_served_end_to_end(trained_with_plu
         first = recorded[0]
     predictor = bc_model.Predictor(ckpt)
     assert predictor.config["cues"] == [{"name": "plucker_64", "kind": "rays"}]
-    assert predictor.model.encoders[0].conv[0].in_channels == 3 + 6
+    assert predictor.config["ray_fusion"] == "embed"  # train_bc.py's default
+    assert predictor.model.encoders[0].conv[0].in_channels == 3  # the rays: their own encoder
+    assert predictor.model.encoders[0].ray_mlp[0].in_features == 6
     probe = predictor.checkpoint["probe"]
     assert probe["rays"][0].shape[1:] == (64, 64, 6)
     # The recorded rays reach the network untouched (no resampling at their own size).
@@ -368,3 +371,64 @@ def test_plucker_64_trains_at_its_size_and_is_served_end_to_end(trained_with_plu
     assert keys["observation/image"] == {"dtype": "|u1", "shape": [256, 256, 3]}
     assert keys["observation/image_plucker_64"] == {"dtype": "<f4", "shape": [64, 64, 6]}
 
+
+
+def ray_net(fusion, encoder="spatial_softmax"):
+    config = {**bc_model.DEFAULT_CONFIG, "views": ["front"], "image_size": 16,
+              "cues": [{"name": "plucker_64", "kind": "rays"}], "encoder": encoder}
+    if fusion is not None:
+        config["ray_fusion"] = fusion
+    torch.manual_seed(0)
+    return bc_model.BCNet(config).eval()
+
+
+@pytest.mark.parametrize("encoder", bc_model.ENCODERS)
+def test_embedded_rays_condition_the_features_without_touching_the_image_path(encoder):
+    net = ray_net("embed", encoder)
+    enc = net.encoders[0]
+    assert enc.conv[0].in_channels == 3 and enc.rays == 6
+    image_dim = enc.out_dim - bc_model.RAY_EMBED
+    rng = np.random.default_rng(0)
+    images = torch.from_numpy(rng.random((2, 3, 16, 16), dtype=np.float32))
+    rays_a = torch.from_numpy(rng.normal(size=(2, 6, 16, 16)).astype(np.float32))
+    rays_b = rays_a.flip(-1) * 0.5 + 0.3  # another camera
+    with torch.no_grad():
+        fa = enc(torch.cat([images, rays_a], 1))
+        fb = enc(torch.cat([images, rays_b], 1))
+        shifted = enc(torch.cat([images.roll(3, -1), rays_a], 1))
+    assert fa.shape == (2, enc.out_dim)
+    # The image features are the RGB's alone: another camera leaves them exactly as they are ...
+    assert torch.equal(fa[:, :image_dim], fb[:, :image_dim])
+    # ... and the camera embedding is the rays' alone: it moves with them, not with the image.
+    assert (fa[:, image_dim:] - fb[:, image_dim:]).abs().max() > 1e-3
+    assert torch.equal(fa[:, image_dim:], shifted[:, image_dim:])
+    # Served with one torch thread, a checkpoint reproduces what training (two) computed.
+    threads = torch.get_num_threads()
+    try:
+        outputs = []
+        for n in (1, 2, 1):
+            torch.set_num_threads(n)
+            with torch.no_grad():
+                outputs.append(enc(torch.cat([images, rays_a], 1)))
+    finally:
+        torch.set_num_threads(threads)
+    assert torch.equal(outputs[0], outputs[1]) and torch.equal(outputs[0], outputs[2])
+
+
+def test_checkpoints_without_ray_fusion_stack_rays_into_the_first_convolution(tmp_path):
+    old = ray_net(None)  # a checkpoint written before the key existed
+    assert bc_model.ray_fusion(old.config) == "concat"
+    assert old.encoders[0].conv[0].in_channels == 3 + 6 and old.encoders[0].rays == 0
+    stats = {"action_mean": np.zeros(7), "action_std": np.ones(7),
+             "state_mean": np.zeros(11), "state_std": np.ones(11)}
+    path = tmp_path / "old.pt"
+    torch.save(bc_model.make_checkpoint(old, stats, {}), str(path))
+    loaded = bc_model.Predictor(path)
+    rng = np.random.default_rng(1)
+    views = [rng.integers(0, 256, (1, 16, 16, 3), dtype=np.uint8)]
+    rays = [rng.normal(size=(1, 16, 16, 6)).astype(np.float32)]
+    state = rng.normal(size=(1, 11)).astype(np.float32)
+    assert np.array_equal(loaded.predict(views, state, rays),
+                          bc_model.predict(old, stats, views, state, rays))
+    with pytest.raises(ValueError, match="ray_fusion 'film'"):
+        ray_net("film")
