@@ -11,9 +11,10 @@ channels; a rays cue (plucker, float32 h×w×6: ray direction and moment in the 
 the view's size or its own, e.g. plucker_64) adds 6 float channels, taken as they are when
 recorded at image_size², else resampled to it (resize_rays: the same area averaging, the
 directions renormalised), not scaled. Image cues widen the first convolution. Rays enter by
-config `ray_fusion`: `embed` (what train_bc.py writes) runs them through their own per-pixel
-MLP (two linear layers, RAY_EMBED wide, ReLU), averaged over the image into a camera
-embedding that joins the view's image features; `concat` (checkpoints without the key) stacks
+config `ray_fusion`: `embed` (what train_bc.py writes) averages them over a RAY_GRID x RAY_GRID
+grid of image blocks (a pinhole camera's rays are a smooth field: the coarse grid still fixes its
+pose and intrinsics) and maps that through their own MLP (two linear layers, RAY_EMBED wide,
+ReLU) to a camera embedding that joins the view's image features; `concat` (checkpoints without the key) stacks
 them into the first convolution with the RGB. With `concat` the viewpoint study's ray models
 fitted the demonstrations only once proprioception gave the direction away: the six smooth,
 camera-wide channels swamp the keypoint maps, whose softmax then points where the rays do
@@ -54,7 +55,8 @@ VIEWS = {
 STATE_KEY = "observation/state"
 CUE_KINDS = ("image", "overlay", "rays")
 RAY_FUSIONS = ("embed", "concat")
-RAY_EMBED = 32  # width of the rays' per-pixel MLP and of the camera embedding (ray_fusion embed)
+RAY_EMBED = 32  # width of the rays' MLP and of the camera embedding (ray_fusion embed)
+RAY_GRID = 4  # the rays averaged over RAY_GRID² image blocks before that MLP
 
 DEFAULT_CONFIG = {
     "views": ["front", "wrist"],
@@ -270,20 +272,23 @@ class ViewEncoder(nn.Module):
         self.encoder = encoder
         self.rays = rays
         if rays:
-            # Linear layers over channels-last pixels rather than 1x1 convolutions: torch's 1x1
-            # convolution sums in an order that depends on the thread count, so a checkpoint
-            # served with one thread would not reproduce its training probe exactly.
-            self.ray_mlp = nn.Sequential(nn.Linear(rays, RAY_EMBED), nn.ReLU(inplace=True),
+            # Pooled first, then linear layers: a per-pixel MLP (1x1 convolutions) costs ten times
+            # the image path on a CPU, and torch's 1x1 convolution sums in an order that depends
+            # on the thread count (a checkpoint served with one thread would not reproduce its
+            # training probe exactly); pooling and linear layers do not.
+            self.ray_mlp = nn.Sequential(nn.Linear(rays * RAY_GRID * RAY_GRID, RAY_EMBED),
+                                         nn.ReLU(inplace=True),
                                          nn.Linear(RAY_EMBED, RAY_EMBED), nn.ReLU(inplace=True))
             self.out_dim += RAY_EMBED
 
     def forward(self, x):
         if self.rays:
-            x, rays = x[:, :-self.rays].contiguous(), x[:, -self.rays:].permute(0, 2, 3, 1)
+            x, rays = x[:, :-self.rays].contiguous(), x[:, -self.rays:].contiguous()
         x = self.conv(x)
         x = self.keypoints(x) if self.encoder == "spatial_softmax" else self.pool(x).flatten(1)
         if self.rays:
-            x = torch.cat([x, self.ray_mlp(rays.contiguous()).mean(dim=(1, 2))], dim=1)
+            grid = F.adaptive_avg_pool2d(rays, RAY_GRID).flatten(1)
+            x = torch.cat([x, self.ray_mlp(grid)], dim=1)
         return x
 
 

@@ -354,7 +354,7 @@ def test_plucker_64_trains_at_its_size_and_is_served_end_to_end(trained_with_plu
     assert predictor.config["cues"] == [{"name": "plucker_64", "kind": "rays"}]
     assert predictor.config["ray_fusion"] == "embed"  # train_bc.py's default
     assert predictor.model.encoders[0].conv[0].in_channels == 3  # the rays: their own encoder
-    assert predictor.model.encoders[0].ray_mlp[0].in_features == 6
+    assert predictor.model.encoders[0].ray_mlp[0].in_features == 6 * bc_model.RAY_GRID ** 2
     probe = predictor.checkpoint["probe"]
     assert probe["rays"][0].shape[1:] == (64, 64, 6)
     # The recorded rays reach the network untouched (no resampling at their own size).
