@@ -8,18 +8,17 @@ Inputs, per enabled view (front = HDF5 `obs/agentview_*` = `observation/image*`,
 `<image key>_<name>`) stacked channel-wise after it, by kind: an image cue adds its 3 uint8
 channels; an overlay cue (AxisGuide drawn onto the RGB) replaces the RGB instead of adding
 channels; a rays cue (plucker, float32 h×w×6: ray direction and moment in the base frame, at
-the view's size or its own, e.g. plucker_64) adds 6 float channels, taken as they are when
-recorded at image_size², else resampled to it (resize_rays: the same area averaging, the
-directions renormalised), not scaled. Image cues widen the first convolution. Rays enter by
-config `ray_fusion`: `embed` (what train_bc.py writes) averages them over a RAY_GRID x RAY_GRID
-grid of image blocks (a pinhole camera's rays are a smooth field: the coarse grid still fixes its
-pose and intrinsics) and maps that through their own MLP (two linear layers, RAY_EMBED wide,
-ReLU) to a camera embedding that joins the view's image features; `concat` (checkpoints without the key) stacks
-them into the first convolution with the RGB. With `concat` the viewpoint study's ray models
-fitted the demonstrations only once proprioception gave the direction away: the six smooth,
-camera-wide channels swamp the keypoint maps, whose softmax then points where the rays do
-rather than at the bowl. With `embed` the image path is the RGB baseline's, and the camera
-comes in as a pose-like vector the MLP can combine with the keypoints.
+the view's size or its own, e.g. plucker_64) is taken as it is when recorded at image_size², else
+resampled to it (resize_rays: the same area averaging, the directions renormalised), not scaled.
+Image cues widen the first convolution. Rays enter by config `ray_fusion`: `embed` (what
+train_bc.py writes) averages them over a RAY_GRID x RAY_GRID grid of image blocks (a pinhole
+camera's rays are a smooth field: the coarse grid still fixes its pose and intrinsics) and maps
+that through their own MLP (two linear layers, RAY_EMBED wide, ReLU) to a camera embedding that
+joins the view's image features; `concat` (checkpoints without the key) stacks their 6 channels
+into the first convolution with the RGB. With `concat` the viewpoint study's ray models fitted
+the demonstrations only once proprioception gave the direction away, most likely because the
+smooth, camera-wide channels swamp the keypoint maps; with `embed` the image path is the RGB
+baseline's, and the camera comes in as a pose-like vector the MLP combines with the keypoints.
 Checkpoints of the first format (`cue`: true) read as cues [axis_cue]. Plus proprioception:
 TCP position (3),
 TCP orientation as the first two columns of its rotation matrix (6; the axis-angle itself
