@@ -372,7 +372,6 @@ def test_plucker_64_trains_at_its_size_and_is_served_end_to_end(trained_with_plu
     assert keys["observation/image_plucker_64"] == {"dtype": "<f4", "shape": [64, 64, 6]}
 
 
-
 def ray_net(fusion, encoder="spatial_softmax"):
     config = {**bc_model.DEFAULT_CONFIG, "views": ["front"], "image_size": 16,
               "cues": [{"name": "plucker_64", "kind": "rays"}], "encoder": encoder}
