@@ -3,6 +3,7 @@
 
     scripts/experiments/run.py experiments/<study>.json [--quick] [--out DIR] [--cache DIR]
         [--binary AXISBENCH] [--workers N] [--dry-run] [--tasks T[,T...]]
+    scripts/experiments/run.py experiments/<study>.json --merge PART [PART ...] [--out DIR]
 
 Every stage is cached under --cache (default results/.cache, gitignored) by the digest of what
 it depends on: a dataset by its recipe, the task file and the harness sources (src/, include/,
@@ -21,7 +22,10 @@ and pooled), stages.json (each stage's key, whether it ran, its wall time), and 
 --quick applies the study's `quick` patch (a few demos, one epoch, one seed, a tiny sweep) so
 that CI runs every study file end to end in seconds. --tasks runs only some of a study's tasks
 (the same stages, so the same cache entries: a long study runs a task at a time and the full run
-afterwards finds every stage cached). experiments/README.md documents the keys.
+afterwards finds every stage cached). --merge joins the output folders of such parts into the
+study's summary without their caches (parts run in different sessions or on different machines:
+every part's settings are checked against the study file). experiments/README.md documents the
+keys.
 """
 
 import argparse
@@ -307,7 +311,12 @@ def main(argv=None):
     p.add_argument("--tasks", default=None, metavar="T[,T...]",
                    help="only these of the study's tasks (a study run in parts; the summary "
                         "goes to results/tmp/<study>_<tasks>)")
+    p.add_argument("--merge", nargs="+", type=pathlib.Path, default=None, metavar="PART",
+                   help="run nothing: join the summaries of the study's parts (output folders "
+                        "of --tasks runs, perhaps from other machines) into one, in --out")
     args = p.parse_args(argv)
+    if args.merge and args.tasks is not None:
+        p.error("--merge joins the parts of the whole study: leave out --tasks")
     only = [t for t in args.tasks.split(",") if t] if args.tasks is not None else None
     try:
         st = study_mod.load_study(args.study, quick=args.quick, only_tasks=only)
@@ -321,6 +330,14 @@ def main(argv=None):
     out = args.out or (ROOT / "results" / "tmp" / f"{part}_quick" if args.quick
                        else ROOT / "results" / "tmp" / part if only
                        else ROOT / "results" / st["name"])
+    if args.merge:
+        try:
+            summarize.merge(st, args.merge, out, str(pathlib.Path(args.binary).resolve()))
+        except summarize.MergeError as e:
+            print(f"run: --merge: {e}", file=sys.stderr)
+            return 2
+        print(f"run: {len(args.merge)} parts joined: {out / 'summary.md'}")
+        return 0
     cache = args.cache.resolve()
     t0 = time.monotonic()
     runner = Runner(st, cache, str(pathlib.Path(args.binary).resolve()), args.workers)

@@ -305,45 +305,45 @@ def cell(c):
     return f"{c['successes']}/{c['episodes']} = {pct(c['success_rate'])} [{pct(lo)}, {pct(hi)}]"
 
 
-def write(st, runner, out, binary):
+def fresh_out(out):
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     for old in list(out.glob("*.png")) + [out / n for n in ("summary.md", "summary.json",
                                                            "summary.html", "stages.json")]:
         old.unlink(missing_ok=True)
+    return out
+
+
+def study_header(st):
+    """What summary.json says of the study itself, before any result."""
+    return {"study": st["name"], "title": st["title"], "file": st["file"],
+            "quick": st["quick_mode"], "seeds": st["seeds"], "datasets": st["datasets"],
+            "variants": {v["name"]: {k: v[k] for k in ("label", "dataset", "views", "cues",
+                                                         "train", "sweep", "task_name", "base")
+                                     if k in v}
+                         for v in st["variants"]},
+            "evals": {}, "figures": []}
+
+
+def write(st, runner, out, binary):
+    """Collects the study's results from the runner's cache (every episode, per seed and
+    pooled; the heatmaps of grid sweeps) and renders them (render())."""
+    out = fresh_out(out)
     reports = runner.cache / "reports"
     seeds = st["seeds"]
-    result = {"study": st["name"], "title": st["title"], "file": st["file"],
-              "quick": st["quick_mode"], "seeds": seeds, "datasets": st["datasets"],
-              "variants": {v["name"]: {k: v[k] for k in ("label", "dataset", "views", "cues",
-                                                           "train", "sweep", "task_name", "base")
-                                       if k in v}
-                           for v in st["variants"]},
-              "evals": {}, "figures": []}
-    md = [f"# {st['title']}", ""]
-    if st["question"]:
-        md += [st["question"], ""]
-    md += [f"Study file `{pathlib.Path(st['file']).name}`"
-           f"{' run with --quick (tiny scale: these numbers mean nothing)' if st['quick_mode'] else ''}; "
-           f"training seeds {', '.join(map(str, seeds))}. Brackets: 95% Wilson intervals. "
-           "Rates leave out episodes that ended in an error (counted in summary.json).", ""]
+    result = study_header(st)
     result["expert"] = {}
     for name, stage in runner.datasets.items():
         rec = stage.recorded() if stage.done else {}
         result["expert"][name] = rec.get("expert") or demo_facts(stage.dir / "log.txt")
-    md += ["Expert demonstrations (the scripted expert's success over every episode the demo "
-           "stage ran, from the training distribution; only successes are kept): " + "; ".join(
-               f"{name} {cell(c)}" if c else f"{name} (not recorded)"
-               for name, c in result["expert"].items()) + ".", ""]
 
     for e in st["evals"]:
         sweep = e["sweep_json"]
         grid = sweep.get("grid")  # none: placements from the training distribution
+        ev = {"label": e["label"], "sweep": sweep, "variants": {}, "references": {}}
         task = st["datasets"][next(iter(st["datasets"]))]["task"]
         box = region_box(task, grid["object"]) if grid else None
-        ev = {"label": e["label"], "sweep": sweep, "variants": {}, "references": {}}
-        names = [v for v in st["variants"] if v["name"] in e["variants"]]
-        for v in names:
+        for v in (v for v in st["variants"] if v["name"] in e["variants"]):
             task = st["datasets"][v["dataset"]]["task"]
             box = region_box(task, grid["object"]) if grid else None
             run_dirs = [runner.runs[(e["name"], v["name"], s)].dir / "run" for s in seeds]
@@ -385,26 +385,49 @@ def write(st, runner, out, binary):
                     shutil.copyfile(png, out / name)
                     result["figures"].append(name)
         result["evals"][e["name"]] = ev
-        groups = study_mod.task_groups(st)
-        if groups:
+    result["stages"] = [{"kind": s.kind, "name": s.name, "key": s.key, "ran": s.ran,
+                         "wall_s": s.wall_s, "commit": s.recorded().get("commit")}
+                        for s in runner.stages]
+    render(st, result, out, binary)
+
+
+def render(st, result, out, binary):
+    """summary.md, summary.json, stages.json, summary.html and the charts, from `result`: the
+    study's results as write() collected them from the cache, or as merge() joined them from
+    the summaries of the study's parts. `result["figures"]` names the figures already in `out`
+    (heatmaps); the charts made here are added to it."""
+    seeds = st["seeds"]
+    md = [f"# {st['title']}", ""]
+    if st["question"]:
+        md += [st["question"], ""]
+    md += [f"Study file `{pathlib.Path(st['file']).name}`"
+           f"{' run with --quick (tiny scale: these numbers mean nothing)' if st['quick_mode'] else ''}; "
+           f"training seeds {', '.join(map(str, seeds))}. Brackets: 95% Wilson intervals. "
+           "Rates leave out episodes that ended in an error (counted in summary.json).", ""]
+    md += ["Expert demonstrations (the scripted expert's success over every episode the demo "
+           "stage ran, from the training distribution; only successes are kept): " + "; ".join(
+               f"{name} {cell(c)}" if c else f"{name} (not recorded)"
+               for name, c in result["expert"].items()) + ".", ""]
+    groups = study_mod.task_groups(st)
+    for e in st["evals"]:
+        ev = result["evals"][e["name"]]
+        names = [v for v in st["variants"] if v["name"] in e["variants"]]
+        if groups:  # with tasks, the per-task chart is this eval's figure
             ev["tasks"] = task_results(st, e, ev, groups, result["expert"])
             md += task_markdown(e, ev, st)
             result["figures"].append(task_figure(out, e, ev, st))
         md += eval_markdown(e, ev, names, seeds, st)
-        if not groups:  # with tasks, the per-task chart is this eval's figure
+        if not groups:
             result["figures"].append(eval_figure(out, e, ev, names))
 
     for pl in st["plots"]:
         result["figures"].append(line_plot(out, pl, result["evals"][pl["eval"]]))
         md += plot_markdown(pl, result["evals"][pl["eval"]])
 
-    result["stages"] = [{"kind": s.kind, "name": s.name, "key": s.key, "ran": s.ran,
-                         "wall_s": s.wall_s, "commit": s.recorded().get("commit")}
-                        for s in runner.stages]
     result["commits"] = sorted({s["commit"] or "unrecorded" for s in result["stages"]})
     wall = {}
-    for s in runner.stages:
-        wall[s.kind] = wall.get(s.kind, 0.0) + (s.wall_s or 0.0)
+    for s in result["stages"]:
+        wall[s["kind"]] = wall.get(s["kind"], 0.0) + (s["wall_s"] or 0.0)
     result["wall_s"] = wall
     md += cost_markdown(result, st)
     md += ["", "## Figures", ""]
@@ -415,6 +438,77 @@ def write(st, runner, out, binary):
     (out / "summary.md").write_text("\n".join(md))
     subprocess.run([binary, "page", str(out / "summary.md"), "--out", str(out / "summary.html")],
                    check=True, stdout=subprocess.DEVNULL)
+
+
+class MergeError(Exception):
+    pass
+
+
+def same(a, b):
+    return json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)
+
+
+def merge(st, part_dirs, out, binary):
+    """One summary of study `st` (loaded whole) from the summaries of its parts, each a run of
+    some of its tasks (run.py --tasks), perhaps on other machines with other caches: their
+    results side by side, rendered as one run of the whole study renders them. The parts must
+    come from this study file at the same scale, seeds and settings, and together hold every
+    variant of every eval exactly once; raises MergeError naming what does not fit."""
+    parts = []
+    for d in map(pathlib.Path, part_dirs):
+        try:
+            parts.append((d, json.loads((d / "summary.json").read_text())))
+        except (OSError, json.JSONDecodeError) as e:
+            raise MergeError(f"{d}: no readable summary.json ({e})") from None
+    result = study_header(st)
+    result.update(expert={}, stages=[])
+    owner = {}  # (eval, variant) -> the part holding it
+    figures = {}  # name -> the part's file
+    for d, r in parts:
+        for k, want in (("study", st["name"]), ("quick", st["quick_mode"]), ("seeds", st["seeds"])):
+            if r.get(k) != want:
+                raise MergeError(f"{d}: {k} is {r.get(k)!r}, the study's is {want!r}")
+        for name, spec in r["variants"].items():
+            if not same(spec, result["variants"].get(name)):
+                raise MergeError(f"{d}: variant {name} ran with other settings than the study "
+                                 "file now gives it (rerun that part)")
+        for name, recipe in r["datasets"].items():
+            if not same(recipe, result["datasets"].get(name)):
+                raise MergeError(f"{d}: dataset {name} was recorded from another recipe than "
+                                 "the study file now gives it (rerun that part)")
+        result["expert"].update(r["expert"])
+        for e in st["evals"]:
+            pe = r["evals"].get(e["name"])
+            if pe is None:
+                raise MergeError(f"{d}: no eval {e['name']}")
+            if not same(pe["sweep"], e["sweep_json"]):
+                raise MergeError(f"{d}: eval {e['name']} ran another sweep than the study's")
+            ev = result["evals"].setdefault(e["name"], {"label": e["label"], "sweep": e["sweep_json"],
+                                                        "variants": {}, "references": {}})
+            for name, entry in pe["variants"].items():
+                if (e["name"], name) in owner:
+                    raise MergeError(f"{name} ({e['name']}) is in both {owner[e['name'], name]} "
+                                     f"and {d}")
+                owner[e["name"], name] = d
+                ev["variants"][name] = entry
+            ev["references"].update(pe["references"])
+        keys = {s["key"] for s in result["stages"]}
+        result["stages"] += [s for s in r["stages"] if s["key"] not in keys]
+        for fig in r["figures"]:  # the heatmaps made from a part's cache travel with it
+            if fig.startswith(("heatmap_", "compare_")):
+                figures[fig] = d / fig
+    missing = [f"{v['name']} ({e['name']})" for e in st["evals"] for v in st["variants"]
+               if v["name"] in e["variants"] and (e["name"], v["name"]) not in owner]
+    if missing:
+        raise MergeError("no part holds " + ", ".join(missing))
+    if any(pathlib.Path(out).resolve() == d.resolve() for d, _ in parts):
+        raise MergeError(f"{out}: the merged summary would overwrite a part")
+    out = fresh_out(out)
+    for fig, src in figures.items():
+        shutil.copyfile(src, out / fig)
+    result["figures"] = list(figures)
+    result["expert"] = {name: result["expert"].get(name, {}) for name in st["datasets"]}
+    render(st, result, out, binary)
 
 
 def figure_caption(fig, st):

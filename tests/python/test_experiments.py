@@ -200,6 +200,67 @@ def test_a_task_study_runs_a_task_at_a_time_from_the_same_cache(quick_runs):
     assert bad.returncode == 2 and "--tasks: no task named 'cook'" in bad.stderr
 
 
+def section(md, heading):
+    """The lines of `md` under `heading` up to the next heading of its level."""
+    lines = md.splitlines()
+    i = lines.index(heading)
+    j = next((k for k in range(i + 1, len(lines)) if lines[k].startswith("## ")), len(lines))
+    return lines[i:j]
+
+
+def merge(study, out, *parts):
+    return subprocess.run(["/usr/bin/python3", str(RUN), str(study), "--quick", "--binary", BINARY,
+                           "--out", str(out), "--merge", *map(str, parts)],
+                          capture_output=True, text=True, timeout=RUN_TIMEOUT_S)
+
+
+def test_parts_of_a_task_study_merge_into_the_summary_of_the_whole(quick_runs, tmp_path):
+    """A study run in two parts (--tasks), each summary in its own folder, joined by --merge
+    without any cache: the same numbers, per-task tables and stages as the whole run's."""
+    study = ROOT / "experiments" / "tasks_multi_view.json"
+    whole, cache, _ = quick_run_of(quick_runs, study.stem)
+    tasks = list(json.loads(study.read_text())["tasks"])
+    parts = []
+    for i, chosen in enumerate((tasks[:1], tasks[1:])):
+        parts.append(tmp_path / f"part{i}")
+        run(study, parts[-1], cache, "--tasks", ",".join(chosen))
+    merged = tmp_path / "merged"
+    proc = merge(study, merged, *parts)
+    assert proc.returncode == 0, proc.stderr
+    a = json.loads((whole / "summary.json").read_text())
+    b = json.loads((merged / "summary.json").read_text())
+    assert b["expert"] == a["expert"]
+    assert list(b["variants"]) == list(a["variants"])
+    for e in a["evals"]:
+        assert b["evals"][e]["tasks"] == a["evals"][e]["tasks"]
+        assert b["evals"][e]["variants"] == a["evals"][e]["variants"]
+    assert sorted(s["key"] for s in b["stages"]) == sorted(s["key"] for s in a["stages"])
+    assert sorted(b["figures"]) == sorted(a["figures"])
+    for fig in b["figures"]:
+        assert (merged / fig).stat().st_size > 0
+    md_a, md_b = ((d / "summary.md").read_text() for d in (whole, merged))
+    for e in json.loads(study.read_text())["evals"]:
+        heading = f"## {e['label']}: per task"
+        assert section(md_b, heading) == section(md_a, heading)
+        assert section(md_b, f"## {e['label']}") == section(md_a, f"## {e['label']}")
+    assert (merged / "summary.html").stat().st_size > 0
+
+    # what does not fit is named, and nothing is written
+    proc = merge(study, tmp_path / "half", parts[1])
+    assert proc.returncode == 2 and "no part holds " + f"{tasks[0]}-" in proc.stderr
+    proc = merge(study, tmp_path / "twice", parts[0], parts[0], parts[1])
+    assert proc.returncode == 2 and "is in both" in proc.stderr
+    changed = tmp_path / "changed"
+    changed.mkdir()
+    s0 = json.loads((parts[0] / "summary.json").read_text())
+    train = s0["variants"][f"{tasks[0]}-baseline"]["train"]
+    train["epochs"] = train.get("epochs", 1) + 1
+    (changed / "summary.json").write_text(json.dumps(s0))
+    proc = merge(study, tmp_path / "other", changed, parts[1])
+    assert proc.returncode == 2 and "ran with other settings" in proc.stderr
+    assert not any((tmp_path / d).exists() for d in ("half", "twice", "other"))
+
+
 def test_demo_facts_count_every_expert_episode(tmp_path):
     log = tmp_path / "log.txt"
     log.write_text("$ axisbench demo ...\ndemo: 40 episodes, 37 kept, 3 failed, 60.0 demos/min -> x\n")
