@@ -12,6 +12,7 @@ labelled. Runs with Debian's /usr/bin/python3 (python3-opencv, numpy).
 
 import argparse
 import pathlib
+import site
 import subprocess
 import sys
 import tempfile
@@ -19,7 +20,8 @@ import tempfile
 import cv2
 import numpy as np
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+site.addsitedir(str(pathlib.Path(__file__).resolve().parents[1] / "python"))  # the package
+from axisbench.paths import ROOT  # noqa: E402
 CUES = ("axis_cue", "axis_overlay", "axis_center", "axis_raw", "reticle", "trace", "plucker")
 LABEL_PX = 18  # label strip height
 

@@ -14,6 +14,7 @@ import argparse
 import json
 import os
 import pathlib
+import site
 import select
 import shutil
 import statistics
@@ -22,7 +23,8 @@ import sys
 import tempfile
 import time
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+site.addsitedir(str(pathlib.Path(__file__).resolve().parents[1] / "python"))  # the package
+from axisbench.paths import ROOT  # noqa: E402
 SAMPLE_PERIOD_S = 0.5
 STARTUP_TIMEOUT_S = 30
 

@@ -12,6 +12,7 @@
 
 #include "axisbench/core/error.hpp"
 #include "axisbench/eval/episode.hpp"
+#include "axisbench/eval/provenance.hpp"
 #include "axisbench/eval/report.hpp"
 #include "axisbench/eval/workers.hpp"
 #include "axisbench/io/video.hpp"
@@ -320,7 +321,8 @@ EvalSummary RunEvaluation(const EvalOptions& o) {
       {"sweep", SweepToJson(sweep)},
       {"policy", o.in_process_policy ? "in-process" : o.policy_url},
       {"shard", std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count)},
-      {"workers", o.workers}};
+      {"workers", o.workers},
+      {"machine", DescribeRunHost()}};
   core::WriteJsonFile(o.out / "config.json", config);
 
   const fs::path episodes = o.out / kEpisodesFile;

@@ -5,10 +5,12 @@
 #include <epoxy/gl.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <vector>
 
 #include "axisbench/core/error.hpp"
+#include "axisbench/core/host.hpp"
 
 namespace axisbench::render {
 namespace {
@@ -192,7 +194,20 @@ struct EglContext::Impl {
   }
 };
 
+std::string PinRasterizerCodeGeneration() {
+  static const std::string setting = [] {
+    if (core::NativeCpuRequested()) {
+      const char* v = std::getenv("LP_NATIVE_VECTOR_WIDTH");
+      return std::string("native") + (v ? std::string(" (LP_NATIVE_VECTOR_WIDTH=") + v + ")" : "");
+    }
+    setenv("LP_NATIVE_VECTOR_WIDTH", "256", /*overwrite=*/1);
+    return std::string("256 bits (pinned)");
+  }();
+  return setting;
+}
+
 EglContext::EglContext(const EglContextOptions& options) : impl_(std::make_unique<Impl>()) {
+  PinRasterizerCodeGeneration();
   static const char* const kEglLibs[] = {"libEGL.so.1", nullptr};
   static const char* const kGlLibs[] = {"libOpenGL.so.0", "libGL.so.1", nullptr};
   RequireLibrary(kEglLibs, "libEGL.so.1 (Debian package libegl1)");

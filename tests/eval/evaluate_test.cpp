@@ -296,8 +296,9 @@ TEST_F(EvaluateTest, HarnessKilledMidSweepThenRerunFinishesEveryEpisodeOnce) {
           static_cast<char*>(nullptr));
     _exit(127);
   }
-  // Kill it once a few episodes are on disk.
-  for (int i = 0; i < 600 && ReadEpisodes(out).size() < 4; ++i) {
+  // Kill it once a few episodes are on disk (within 60 s: a loaded 2-core machine running the
+  // suite with ctest -j2 took over 6 s for four episodes).
+  for (int i = 0; i < 6000 && ReadEpisodes(out).size() < 4; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   kill(pid, SIGKILL);

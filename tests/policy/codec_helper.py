@@ -13,14 +13,15 @@ Exits 1 with the reason on stderr when a check fails.
 import math
 import os
 import pathlib
+import site
 import sys
 
 import msgpack
 import numpy as np
 
 ROOT = pathlib.Path(os.environ.get("AXISBENCH_ROOT") or pathlib.Path(__file__).parents[2])
-sys.path.insert(0, str(ROOT / "scripts"))
-import serve_policy  # noqa: E402
+site.addsitedir(str(ROOT / "python"))  # the axisbench package
+from axisbench import protocol  # noqa: E402
 
 
 def fail(what):
@@ -89,10 +90,10 @@ def made():
 def main():
     request_path, out_dir = sys.argv[1], pathlib.Path(sys.argv[2])
     request = pathlib.Path(request_path).read_bytes()
-    obj = serve_policy.unpackb(request)
+    obj = protocol.unpackb(request)
     check_request(obj)
-    (out_dir / "echo.bin").write_bytes(serve_policy.packb(obj))
-    (out_dir / "made.bin").write_bytes(serve_policy.packb(made()))
+    (out_dir / "echo.bin").write_bytes(protocol.packb(obj))
+    (out_dir / "made.bin").write_bytes(protocol.packb(made()))
     forged = {"bad": {b"__ndarray__": True, b"data": bytes(100), b"dtype": "<f4",
                       b"shape": [2, 3]}}
     (out_dir / "forged.bin").write_bytes(msgpack.packb(forged, use_bin_type=True))

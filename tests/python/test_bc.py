@@ -16,11 +16,8 @@ import pytest
 
 torch = pytest.importorskip("torch", reason="python3-torch is not installed")
 
-ROOT = pathlib.Path(os.environ.get("AXISBENCH_ROOT") or pathlib.Path(__file__).resolve().parents[2])
-BINARY = os.environ.get("AXISBENCH_BINARY", str(ROOT / "build/src/app/axisbench"))
-SCRIPTS = ROOT / "scripts"
-sys.path.insert(0, str(SCRIPTS))
-import bc_model  # noqa: E402
+from axisbench import bc_model  # noqa: E402
+from conftest import BINARY, ROOT, SCRIPTS  # noqa: E402
 
 PY = "/usr/bin/python3"
 TASK = ROOT / "tasks" / "pick_up_bowl.json"

@@ -9,10 +9,8 @@ import socket
 import subprocess
 
 import pytest
-from servers import policy_server as server  # noqa: E402
+from conftest import BINARY, ROOT, policy_server as server  # noqa: E402
 
-ROOT = pathlib.Path(os.environ.get("AXISBENCH_ROOT", pathlib.Path(__file__).resolve().parents[2]))
-BINARY = os.environ.get("AXISBENCH_BINARY", str(ROOT / "build/src/app/axisbench"))
 TASK = str(ROOT / "tasks/pick_up_bowl.json")
 SWEEP = str(ROOT / "tasks/sweeps/pick_up_bowl_4x4.json")
 RUN_TIMEOUT_S = 300

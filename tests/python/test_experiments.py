@@ -16,8 +16,7 @@ import pytest
 
 pytest.importorskip("torch", reason="python3-torch is not installed")
 
-ROOT = pathlib.Path(os.environ.get("AXISBENCH_ROOT") or pathlib.Path(__file__).resolve().parents[2])
-BINARY = os.environ.get("AXISBENCH_BINARY", str(ROOT / "build/src/app/axisbench"))
+from conftest import BINARY, ROOT  # noqa: E402
 RUN = ROOT / "scripts" / "experiments" / "run.py"
 ALL_STUDIES = sorted((ROOT / "experiments").glob("*.json"))
 ONLY = [x for x in os.environ.get("AXISBENCH_STUDIES", "").split(",") if x]
@@ -25,8 +24,7 @@ STUDIES = [s for s in ALL_STUDIES if not ONLY or s.stem in ONLY]
 TASK_STUDIES = [s for s in STUDIES if "tasks" in json.loads(s.read_text())]
 RUN_TIMEOUT_S = 900
 WILSON_SLACK = 1e-12  # a rate lies inside its own interval, up to rounding
-sys.path.insert(0, str(ROOT / "scripts" / "experiments"))
-import summarize  # noqa: E402
+from axisbench.experiments import summarize  # noqa: E402
 
 
 def run(study, out, cache, *extra, check=True):

@@ -12,10 +12,10 @@ import h5py
 import numpy as np
 import pytest
 
-ROOT = pathlib.Path(os.environ.get("AXISBENCH_ROOT") or pathlib.Path(__file__).parents[2])
-SCRIPT = ROOT / "scripts" / "inspect_demos.py"
-sys.path.insert(0, str(SCRIPT.parent))
-import inspect_demos  # noqa: E402
+from axisbench import inspect_demos  # noqa: E402
+from conftest import ROOT, SCRIPTS  # noqa: E402
+
+SCRIPT = SCRIPTS / "inspect_demos.py"
 
 VIEWS = ("agentview", "eye_in_hand")
 STATE_SIZE = 9

@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 import websockets
 
-ROOT = pathlib.Path(os.environ.get("AXISBENCH_ROOT") or pathlib.Path(__file__).parents[2])
-SCRIPT = ROOT / "scripts" / "serve_policy.py"
-sys.path.insert(0, str(SCRIPT.parent))
-import serve_policy as sp  # noqa: E402
+from axisbench import protocol, serve_policy as sp  # noqa: E402
+from conftest import ROOT, SCRIPTS  # noqa: E402
+
+SCRIPT = SCRIPTS / "serve_policy.py"
 
 STARTUP_TIMEOUT_S = 30.0
 REPLY_TIMEOUT_S = 10.0
@@ -31,7 +31,7 @@ REPLY_TIMEOUT_S = 10.0
 def test_arrays_round_trip(dtype, shape):
     rng = np.random.default_rng(0)
     a = np.asarray(rng.normal(size=shape) * 100).astype(np.dtype(dtype))
-    b = sp.unpackb(sp.packb({"a": a}))["a"]
+    b = protocol.unpackb(protocol.packb({"a": a}))["a"]
     assert b.dtype == a.dtype and b.shape == a.shape
     assert np.array_equal(a, b)
 
@@ -40,7 +40,7 @@ def test_messages_round_trip():
     msg = {"prompt": "pick", "n": -3, "x": 0.25, "none": None, "flag": True, "raw": b"\x00\xff",
            "nested": {"list": [1, "two", np.arange(3, dtype=np.float32)]},
            "scalar": np.float32(1.5), "non_contiguous": np.arange(12).reshape(3, 4).T}
-    out = sp.unpackb(sp.packb(msg))
+    out = protocol.unpackb(protocol.packb(msg))
     assert out["prompt"] == "pick" and out["n"] == -3 and out["x"] == 0.25
     assert out["none"] is None and out["flag"] is True and out["raw"] == b"\x00\xff"
     assert np.array_equal(out["nested"]["list"][2], np.arange(3, dtype=np.float32))
@@ -49,7 +49,7 @@ def test_messages_round_trip():
 
 
 def test_arrays_are_maps_with_bin_keys():
-    raw = msgpack.unpackb(sp.packb(np.zeros((2, 3), dtype=np.float32)), raw=False)
+    raw = msgpack.unpackb(protocol.packb(np.zeros((2, 3), dtype=np.float32)), raw=False)
     assert set(raw) == {b"__ndarray__", b"data", b"dtype", b"shape"}
     assert raw[b"__ndarray__"] is True and raw[b"dtype"] == "<f4" and raw[b"shape"] == [2, 3]
     assert raw[b"data"] == bytes(24)
@@ -57,18 +57,18 @@ def test_arrays_are_maps_with_bin_keys():
 
 def test_str_keys_are_accepted():
     msg = msgpack.packb({"__ndarray__": True, "data": b"\x01\x02", "dtype": "|u1", "shape": [2]})
-    assert np.array_equal(sp.unpackb(msg), np.array([1, 2], dtype=np.uint8))
+    assert np.array_equal(protocol.unpackb(msg), np.array([1, 2], dtype=np.uint8))
 
 
 def test_size_mismatch_and_bad_dtypes_are_refused():
     forged = msgpack.packb({b"__ndarray__": True, b"data": bytes(100), b"dtype": "<f4",
                             b"shape": [2, 3]})
     with pytest.raises(ValueError, match=r"data holds 100 bytes, shape \[2, 3\] of <f4 needs 24"):
-        sp.unpackb(forged)
+        protocol.unpackb(forged)
     with pytest.raises(ValueError, match="cannot send numpy dtype"):
-        sp.packb(np.zeros(2, dtype=object))
+        protocol.packb(np.zeros(2, dtype=object))
     with pytest.raises(TypeError, match="cannot send a set"):
-        sp.packb({1, 2})
+        protocol.packb({1, 2})
 
 
 # ---------------------------------------------------------------------------- server
@@ -103,12 +103,12 @@ def observation():
 async def query(url, n=1, message=None):
     """Metadata and n replies (or frames) from one connection."""
     async with websockets.connect(url, max_size=None, compression=None) as ws:
-        metadata = sp.unpackb(await asyncio.wait_for(ws.recv(), REPLY_TIMEOUT_S))
+        metadata = protocol.unpackb(await asyncio.wait_for(ws.recv(), REPLY_TIMEOUT_S))
         replies = []
         for _ in range(n):
-            await ws.send(sp.packb(observation()) if message is None else message)
+            await ws.send(protocol.packb(observation()) if message is None else message)
             frame = await asyncio.wait_for(ws.recv(), REPLY_TIMEOUT_S)
-            replies.append(frame if isinstance(frame, str) else sp.unpackb(frame))
+            replies.append(frame if isinstance(frame, str) else protocol.unpackb(frame))
         return metadata, replies, ws
 
 

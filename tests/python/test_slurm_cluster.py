@@ -23,10 +23,8 @@ import tempfile
 import time
 
 import pytest
-from servers import policy_server, require  # noqa: E402
+from conftest import BINARY, ROOT, policy_server, require  # noqa: E402
 
-ROOT = pathlib.Path(os.environ.get("AXISBENCH_ROOT") or pathlib.Path(__file__).resolve().parents[2])
-BINARY = pathlib.Path(os.environ.get("AXISBENCH_BINARY", str(ROOT / "build/src/app/axisbench")))
 PY = "/usr/bin/python3"
 TASK = ROOT / "tasks/pick_up_bowl.json"
 SWEEP = ROOT / "tasks/sweeps/pick_up_bowl_4x4.json"  # 16 episodes

@@ -55,6 +55,15 @@ class EglContext {
   std::unique_ptr<Impl> impl_;
 };
 
+// Pins Mesa llvmpipe's shader code generation to 256-bit vectors (AVX2: LP_NATIVE_VECTOR_WIDTH
+// = 256) unless AXISBENCH_NATIVE_CPU=1 (core/host.hpp). llvmpipe otherwise compiles for what the
+// Mesa build thinks best for the CPU it finds (256 bits on this machine's AVX-512 CPU with
+// Debian 12's Mesa 22.3, 512 when asked), and vector width is a host-dependent choice a render
+// fingerprint must not depend on. EglContext calls it before initialising a display (the
+// setting is read once per process, when llvmpipe starts); idempotent. Returns the setting in
+// effect, e.g. "256 bits (pinned)" or "native".
+std::string PinRasterizerCodeGeneration();
+
 // Name of an EGL error code, e.g. 0x3001 -> "EGL_NOT_INITIALIZED".
 std::string EglErrorName(int32_t egl_error);
 

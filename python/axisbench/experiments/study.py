@@ -14,7 +14,7 @@ import hashlib
 import json
 import pathlib
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
+from axisbench.paths import ROOT
 
 STUDY_KEYS = {"name", "title", "question", "datasets", "tasks", "train", "variants", "seeds",
               "evals", "references", "compare", "plots", "quick", "notes"}

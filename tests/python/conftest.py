@@ -1,5 +1,6 @@
-"""Helpers shared by the Python tests: the reference policy server as a fixture, and the rule
-for tests that need a system component (Slurm, Chromium)."""
+"""What the Python tests share: the checkout's paths (axisbench.paths, the package on pytest's
+pythonpath from pytest.ini), the reference policy server on a free port, and the rule for
+tests that need a system component (Slurm, Chromium)."""
 
 import contextlib
 import os
@@ -9,7 +10,13 @@ import subprocess
 
 import pytest
 
-ROOT = pathlib.Path(os.environ.get("AXISBENCH_ROOT") or pathlib.Path(__file__).resolve().parents[2])
+from axisbench.paths import BINARY, PYTHON, ROOT, SCRIPTS  # noqa: F401 (shared)
+from axisbench import numerics
+
+# Before any test module imports torch: in-process model code (bc_model) computes as the pinned
+# trainer and server subprocesses do.
+numerics.pin()
+
 START_TIMEOUT_S = 60.0  # until serve_policy.py prints its address (torch imports are slow)
 STOP_TIMEOUT_S = 20.0
 
@@ -17,7 +24,7 @@ STOP_TIMEOUT_S = 20.0
 @contextlib.contextmanager
 def policy_server(*args, start_timeout_s=START_TIMEOUT_S):
     """scripts/serve_policy.py ARGS on a free loopback port; yields its ws:// url and stops it."""
-    proc = subprocess.Popen(["/usr/bin/python3", str(ROOT / "scripts/serve_policy.py"),
+    proc = subprocess.Popen([PYTHON, str(SCRIPTS / "serve_policy.py"),
                              "--port", "0", *map(str, args)], stdout=subprocess.PIPE, text=True)
     try:
         ready, _, _ = select.select([proc.stdout], [], [], start_timeout_s)

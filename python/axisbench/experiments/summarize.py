@@ -23,7 +23,7 @@ import subprocess
 import cv2
 import numpy as np
 
-import study as study_mod
+from axisbench.experiments import study as study_mod
 
 Z95 = 1.959963984540054
 SPLITS = study_mod.SPLITS
@@ -128,16 +128,13 @@ def spread(rates):
             "min": min(rates) if rates else 0.0, "max": max(rates) if rates else 0.0}
 
 
-def train_facts(log):
-    text = pathlib.Path(log).read_text(errors="replace") if pathlib.Path(log).exists() else ""
-    m = re.search(r"(\d+) parameters, (\d+) epochs in ([\d.]+) s, (\d+) training samples/s, "
-                  r"final loss ([\d.]+)", text)
-    n = re.search(r"(\d+) demos, (\d+) samples", text)
-    if not m:
-        return {}
-    return {"parameters": int(m[1]), "epochs": int(m[2]), "train_s": float(m[3]),
-            "samples_per_s": int(m[4]), "final_loss": float(m[5]),
-            "samples": int(n[2]) if n else None}
+TRAIN_FACTS = ("parameters", "epochs", "train_s", "samples_per_s", "final_loss", "samples",
+               "numerics")
+
+
+def train_facts(facts):
+    """What the summary keeps of train_bc's facts (its model.json): no host paths."""
+    return {k: facts[k] for k in TRAIN_FACTS if k in facts}
 
 
 def demo_facts(log):
@@ -151,12 +148,12 @@ def demo_facts(log):
     return {**rate(n - failed, n), "kept": kept}
 
 
-def serve_facts(log):
-    text = pathlib.Path(log).read_text(errors="replace") if pathlib.Path(log).exists() else ""
-    m = re.search(r"(\d+) queries, inference \(preprocessing \+ forward\) median ([\d.]+) ms, "
-                  r"p90 ([\d.]+) ms", text)
-    return {"queries": int(m[1]), "infer_ms_p50": float(m[2]), "infer_ms_p90": float(m[3])} \
-        if m else {}
+SERVE_FACTS = ("queries", "infer_ms_p50", "infer_ms_p90")
+
+
+def serve_facts(stats):
+    """What the summary keeps of serve_policy --stats (a reference policy has none of these)."""
+    return {k: stats[k] for k in SERVE_FACTS if k in stats and stats.get("queries")}
 
 
 def merged_run(runs, dest, label, binary):
@@ -425,6 +422,7 @@ def render(st, result, out, binary):
         md += plot_markdown(pl, result["evals"][pl["eval"]])
 
     result["commits"] = sorted({s["commit"] or "unrecorded" for s in result["stages"]})
+    result["machines"] = machines(result)
     wall = {}
     for s in result["stages"]:
         wall[s["kind"]] = wall.get(s["kind"], 0.0) + (s["wall_s"] or 0.0)
@@ -727,6 +725,19 @@ def eval_figure(out, e, ev, names):
                      labels, series)
 
 
+def machines(result):
+    """The distinct CPU-kernel provenances (axisbench.numerics) the study's models were trained
+    with, in the order first seen: one entry when every stage ran on one kind of machine."""
+    seen = []
+    for ev in result["evals"].values():
+        for ent in ev["variants"].values():
+            for r in ent["per_seed"].values():
+                n = r["train"].get("numerics")
+                if n and n not in seen:
+                    seen.append(n)
+    return seen
+
+
 def cost_markdown(result, st):
     md = ["## Cost", ""]
     md.append("Wall time of the stages (as first run, cached ones included): " + ", ".join(
@@ -742,7 +753,11 @@ def cost_markdown(result, st):
                     inf.setdefault(name, []).append(r["serve"]["infer_ms_p50"])
     if sps:
         md.append("Training samples/s: " + "; ".join(
-            f"{n} {min(v)}–{max(v)}" for n, v in sps.items()) + ".")
+            f"{n} {min(v):.0f}–{max(v):.0f}" for n, v in sps.items()) + ".")
+    for m in result["machines"]:
+        md.append(f"Trained on {m.get('cpu_model', '?')} with torch {m.get('torch', '?')}, "
+                  f"{m.get('torch_threads', '?')} thread(s), CPU kernels {m.get('kernel_isa', '?')} "
+                  "(axisbench.numerics: the same weights on any x86-64 CPU with AVX2).")
     if inf:
         md.append("Server inference per query (preprocessing + forward, median): " + "; ".join(
             f"{n} {min(v):.2f}–{max(v):.2f} ms" for n, v in inf.items()) + ".")

@@ -1,4 +1,4 @@
-"""The behaviour-cloning policy that scripts/train_bc.py trains and `serve_policy.py --policy bc`
+"""The behaviour-cloning policy that train_bc trains and `serve_policy.py --policy bc`
 serves: one module for the network, the input preprocessing and the checkpoint format, so that
 training and serving cannot drift apart.
 
@@ -37,9 +37,12 @@ Runs with Debian's /usr/bin/python3 (python3-torch, python3-opencv, numpy).
 
 import cv2
 import numpy as np
-import torch
-import torch.nn as nn
-import torch.nn.functional as F
+
+from axisbench import numerics
+
+torch = numerics.import_torch()  # the CPU kernels pinned first (numerics.py)
+import torch.nn as nn  # noqa: E402
+import torch.nn.functional as F  # noqa: E402
 
 CHECKPOINT_FORMAT = "axisbench-bc-2"
 READABLE_FORMATS = ("axisbench-bc-1", CHECKPOINT_FORMAT)  # bc-1: `cue` flag, no rays

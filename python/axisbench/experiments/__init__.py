@@ -1,0 +1,1 @@
+"""Studies: study files (study), the runner (run) and their summaries (summarize)."""

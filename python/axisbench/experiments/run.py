@@ -1,0 +1,366 @@
+"""Runs a study file end to end: demonstrations, training, evaluation, summary.
+
+    scripts/experiments/run.py experiments/<study>.json [--quick] [--out DIR] [--cache DIR]
+        [--binary AXISBENCH] [--workers N] [--dry-run] [--tasks T[,T...]]
+    scripts/experiments/run.py experiments/<study>.json --merge PART [PART ...] [--out DIR]
+
+Every stage is cached under --cache (default results/.cache, gitignored) by the digest of what
+it depends on: a dataset by its recipe, the task file and the harness sources (src/, include/,
+robots/, tasks/assets/); a checkpoint by its dataset's key, the variant's views, cues and
+training settings, the seed and the training scripts; an evaluation run by the checkpoint's key
+(or the reference server's arguments), the effective sweep, the task file, the harness sources
+and the server script. A stage whose key has a finished entry is skipped; an evaluation killed
+half-way resumes from its episodes.jsonl. Results of different settings never share an entry,
+and several studies share what they have in common (the calibration study reuses the
+novel-position checkpoints).
+
+Writes --out (default results/<study>, or results/tmp/<study>_quick with --quick):
+summary.md, summary.json (every rate with its count and 95% Wilson interval, per training seed
+and pooled), stages.json (each stage's key, whether it ran, its wall time), and the figures
+(success bars, pooled heatmaps per variant, difference heatmaps of the `compare` pairs).
+--quick applies the study's `quick` patch (a few demos, one epoch, one seed, a tiny sweep) so
+that CI runs every study file end to end in seconds. --tasks runs only some of a study's tasks
+(the same stages, so the same cache entries: a long study runs a task at a time and the full run
+afterwards finds every stage cached). --merge joins the output folders of such parts into the
+study's summary without their caches (parts run in different sessions or on different machines:
+every part's settings are checked against the study file). experiments/README.md documents the
+keys.
+"""
+
+import argparse
+import json
+import os
+import pathlib
+import re
+import signal
+import subprocess
+import sys
+import time
+
+from axisbench.experiments import study as study_mod
+from axisbench.experiments import summarize
+from axisbench.paths import ROOT
+
+PY = "/usr/bin/python3"
+HARNESS_SOURCES = ("CMakeLists.txt", "src", "include", "robots", "tasks/assets")
+PACKAGE = "python/axisbench/"
+TRAIN_SCRIPTS = tuple(PACKAGE + m for m in ("train_bc.py", "bc_model.py", "numerics.py"))
+SERVER_SCRIPTS = tuple(PACKAGE + m for m in ("serve_policy.py", "protocol.py", "bc_model.py",
+                                             "numerics.py"))
+SERVER_START_TIMEOUT_S = 120.0
+DONE = "done.json"
+
+
+class StageError(Exception):
+    pass
+
+
+def log_tail(path, lines=25):
+    try:
+        text = pathlib.Path(path).read_text(errors="replace").splitlines()
+    except OSError:
+        return "(no log)"
+    return "\n".join(text[-lines:])
+
+
+def run_logged(cmd, log, cwd=ROOT):
+    """Runs cmd with stdout and stderr appended to `log`; raises StageError with the log's tail."""
+    with open(log, "a") as f:
+        f.write("$ " + " ".join(map(str, cmd)) + "\n")
+        f.flush()
+        proc = subprocess.run([str(c) for c in cmd], stdout=f, stderr=subprocess.STDOUT, cwd=cwd,
+                              env={**os.environ, "AXISBENCH_ROOT": str(ROOT)})
+    if proc.returncode != 0:
+        raise StageError(f"{cmd[0]} {cmd[1]} exited {proc.returncode}; {log}:\n{log_tail(log)}")
+
+
+class Server:
+    """scripts/serve_policy.py on a free loopback port, stopped on exit."""
+
+    def __init__(self, args, log):
+        self.log = log
+        self.f = open(log, "a")
+        self.proc = subprocess.Popen([PY, str(ROOT / "scripts/serve_policy.py"), "--port", "0"] + args,
+                                     stdout=self.f, stderr=subprocess.STDOUT,
+                                     env={**os.environ, "AXISBENCH_ROOT": str(ROOT)})
+        deadline = time.monotonic() + SERVER_START_TIMEOUT_S
+        while time.monotonic() < deadline:
+            m = re.search(r"ws://[0-9.]+:\d+", pathlib.Path(log).read_text(errors="replace"))
+            if m:
+                self.url = m.group(0)
+                return
+            if self.proc.poll() is not None:
+                break
+            time.sleep(0.1)
+        self.stop()
+        raise StageError(f"the policy server did not start; {log}:\n{log_tail(log)}")
+
+    def stop(self):
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGINT)  # lets it print its inference statistics
+            try:
+                self.proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        self.f.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.stop()
+
+
+def source_commit():
+    """The checkout's commit, "+modified" when tracked files differ from it; None outside git."""
+    try:
+        head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short=12", "HEAD"],
+                              capture_output=True, text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain",
+                                "--untracked-files=no"], capture_output=True, text=True,
+                               check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    return head + ("+modified" if dirty else "")
+
+
+SOURCE_COMMIT = source_commit()
+
+
+class Stage:
+    def __init__(self, kind, name, key, directory, action, meta):
+        self.kind, self.name, self.key, self.dir = kind, name, key, directory
+        self.action, self.meta = action, meta
+        self.ran, self.wall_s = False, None
+
+    @property
+    def done(self):
+        return (self.dir / DONE).exists()
+
+    def finish(self, wall_s, extra=None):
+        record = {"kind": self.kind, "name": self.name, "key": self.key, "wall_s": wall_s,
+                  "commit": SOURCE_COMMIT, "meta": self.meta, **(extra or {})}
+        tmp = self.dir / (DONE + ".tmp")
+        tmp.write_text(json.dumps(record, indent=1))
+        tmp.replace(self.dir / DONE)
+
+    def recorded(self):
+        return json.loads((self.dir / DONE).read_text())
+
+
+class Runner:
+    def __init__(self, study, cache, binary, workers):
+        self.study, self.cache, self.binary, self.workers = study, cache, binary, workers
+        self.harness = study_mod.tree_digest(HARNESS_SOURCES)
+        self.train_digest = study_mod.key(*[study_mod.file_digest(p) for p in TRAIN_SCRIPTS])
+        self.server_digest = study_mod.key(*[study_mod.file_digest(p) for p in SERVER_SCRIPTS])
+        self.stages = []
+        self.datasets, self.models, self.runs = {}, {}, {}
+        self.plan()
+
+    # ---- the plan: every stage with its key, before anything runs ----
+    def add(self, kind, name, key, action, meta):
+        d = self.cache / kind / key
+        s = Stage(kind, name, key, d, action, meta)
+        self.stages.append(s)
+        return s
+
+    def plan(self):
+        st = self.study
+        for name, recipe in st["datasets"].items():
+            k = study_mod.key("dataset", recipe, study_mod.file_digest(recipe["task"]), self.harness)
+            self.datasets[name] = self.add("demos", f"demos {name} ({recipe['episodes']} episodes)",
+                                           k, self.make_demos, {"dataset": name, "recipe": recipe})
+        for v in st["variants"]:
+            for seed in st["seeds"]:
+                ds = self.datasets[v["dataset"]]
+                k = study_mod.key("model", ds.key, v["views"], v["cues"], v["train"], seed,
+                                  self.train_digest)
+                self.models[(v["name"], seed)] = self.add(
+                    "models", f"train {v['name']} seed {seed}", k, self.train,
+                    {"variant": v["name"], "seed": seed, "dataset": ds.key})
+        for e in st["evals"]:
+            for v in st["variants"]:
+                if v["name"] not in e["variants"]:
+                    continue
+                sweep = self.sweep_for(e, v)
+                task = st["datasets"][v["dataset"]]["task"]
+                for seed in st["seeds"]:
+                    m = self.models[(v["name"], seed)]
+                    k = study_mod.key("run", m.key, sweep, study_mod.file_digest(task),
+                                      self.harness, self.server_digest)
+                    self.runs[(e["name"], v["name"], seed)] = self.add(
+                        "runs", f"eval {e['name']} {v['name']} seed {seed}", k, self.evaluate,
+                        {"eval": e["name"], "variant": v["name"], "seed": seed, "model": m.key,
+                         "task": task, "sweep": sweep})
+            for r in st["references"]:
+                if e["name"] not in r["evals"]:
+                    continue
+                sweep = study_mod.deep_merge(e["sweep_json"],
+                                             {"observation": {"privileged": r["privileged"]}})
+                k = study_mod.key("reference", r["server"], sweep, study_mod.file_digest(r["task"]),
+                                  self.harness, self.server_digest)
+                self.runs[(e["name"], r["name"], None)] = self.add(
+                    "runs", f"eval {e['name']} {r['name']}", k, self.evaluate,
+                    {"eval": e["name"], "variant": r["name"], "seed": None, "server": r["server"],
+                     "task": r["task"], "sweep": sweep})
+
+    @staticmethod
+    def sweep_for(e, v):
+        return study_mod.deep_merge(e["sweep_json"], v["sweep"])
+
+    # ---- stage actions ----
+    def make_demos(self, stage):
+        r = stage.meta["recipe"]
+        out = stage.dir / "demos.hdf5"
+        cmd = [self.binary, "demo", "--task", r["task"], "--episodes", r["episodes"],
+               "--seed", r["seed"], "--workers", min(r["workers"], self.workers), "--out", out]
+        if r.get("azimuths"):
+            cmd += ["--azimuths", ",".join(f"{a:g}" for a in r["azimuths"])]
+        if r.get("cues"):
+            cmd += ["--cues", ",".join(r["cues"])]
+        run_logged(cmd, stage.dir / "log.txt")
+        run_logged([PY, ROOT / "scripts/inspect_demos.py", out], stage.dir / "log.txt")
+        return {"expert": summarize.demo_facts(stage.dir / "log.txt")}
+
+    def train(self, stage):
+        v = next(x for x in self.study["variants"] if x["name"] == stage.meta["variant"])
+        demos = self.datasets[v["dataset"]].dir / "demos.hdf5"
+        out = stage.dir / "model.pt"
+        cmd = [PY, ROOT / "scripts/train_bc.py", demos, "--out", out, "--seed", stage.meta["seed"],
+               "--views", ",".join(v["views"]), "--cache", self.cache / "preprocessed"]
+        if v["cues"]:
+            cmd += ["--cues", ",".join(v["cues"])]
+        for k, val in sorted(v["train"].items()):
+            cmd += ["--" + k.replace("_", "-"),
+                    ",".join(map(str, val)) if isinstance(val, list) else val]
+        run_logged(cmd, stage.dir / "log.txt")
+        return {"train": summarize.train_facts(json.loads(out.with_suffix(".json").read_text()))}
+
+    def evaluate(self, stage):
+        m = stage.meta
+        sweep_file = stage.dir / "sweep.json"
+        sweep_file.write_text(json.dumps(m["sweep"], indent=1))
+        cues = []
+        if m["seed"] is None:
+            server_args = m["server"]
+        else:
+            cues = next(v for v in self.study["variants"] if v["name"] == m["variant"])["cues"]
+            server_args = ["--policy", "bc", "--checkpoint",
+                           str(self.models[(m["variant"], m["seed"])].dir / "model.pt")]
+        serve_log, stats = stage.dir / "serve.log", stage.dir / "serve.json"
+        serve_log.unlink(missing_ok=True)
+        with Server(server_args + ["--stats", str(stats)], serve_log) as server:
+            run_logged([self.binary, "eval", "--task", m["task"], "--sweep", sweep_file,
+                        "--policy", server.url, "--out", stage.dir / "run",
+                        "--workers", self.workers, "--quiet"] +
+                       (["--cues", ",".join(cues)] if cues else []), stage.dir / "log.txt")
+        return {"serve": summarize.serve_facts(json.loads(stats.read_text()))}
+
+    # ---- execution ----
+    def execute(self, dry_run=False):
+        todo = [s for s in self.stages if not s.done]
+        total = len(self.stages)
+        print(f"run: {self.study['name']}{' (quick)' if self.study['quick_mode'] else ''}: "
+              f"{total} stages, {total - len(todo)} cached, {len(todo)} to run", flush=True)
+        if dry_run:
+            for i, s in enumerate(self.stages, 1):
+                print(f"[{i:>3}/{total}] {s.name}: {'cached' if s.done else 'to run'} ({s.key})")
+            return
+        spent = {}  # kind -> wall seconds of the stages run now
+        for i, s in enumerate(self.stages, 1):
+            if s.done:
+                s.wall_s = s.recorded()["wall_s"]
+                print(f"[{i:>3}/{total}] {s.name}: cached ({s.wall_s:.1f} s when run)", flush=True)
+                continue
+            s.dir.mkdir(parents=True, exist_ok=True)
+            t0 = time.monotonic()
+            extra = s.action(s)
+            s.wall_s = time.monotonic() - t0
+            s.ran = True
+            s.finish(s.wall_s, extra)
+            spent.setdefault(s.kind, []).append(s.wall_s)
+            left = [x for x in self.stages[i:] if not x.done]
+            eta = sum(self.estimate(x.kind, spent) for x in left)
+            done_now = sum(len(v) for v in spent.values())
+            rate = done_now / sum(sum(v) for v in spent.values()) * 60
+            print(f"[{i:>3}/{total}] {s.name}: {s.wall_s:.1f} s; {rate:.1f} stages/min, "
+                  f"{len(left)} left, ETA {eta / 60:.1f} min", flush=True)
+
+    @staticmethod
+    def estimate(kind, spent):
+        if kind in spent:
+            return sum(spent[kind]) / len(spent[kind])
+        allv = [x for v in spent.values() for x in v]
+        return sum(allv) / len(allv) if allv else 0.0
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("study", type=pathlib.Path)
+    p.add_argument("--quick", action="store_true", help="the study's tiny-scale quick patch")
+    p.add_argument("--out", type=pathlib.Path, default=None)
+    p.add_argument("--cache", type=pathlib.Path, default=ROOT / "results" / ".cache")
+    p.add_argument("--binary", default=os.environ.get("AXISBENCH_BINARY",
+                                                      str(ROOT / "build/src/app/axisbench")))
+    p.add_argument("--workers", type=int, default=2, help="at most this many worker processes")
+    p.add_argument("--dry-run", action="store_true", help="list the stages and what is cached")
+    p.add_argument("--tasks", default=None, metavar="T[,T...]",
+                   help="only these of the study's tasks (a study run in parts; the summary "
+                        "goes to results/tmp/<study>_<tasks>)")
+    p.add_argument("--merge", nargs="+", type=pathlib.Path, default=None, metavar="PART",
+                   help="run nothing: join the summaries of the study's parts (output folders "
+                        "of --tasks runs, perhaps from other machines) into one, in --out")
+    args = p.parse_args(argv)
+    if args.merge and args.tasks is not None:
+        p.error("--merge joins the parts of the whole study: leave out --tasks")
+    only = [t for t in args.tasks.split(",") if t] if args.tasks is not None else None
+    try:
+        st = study_mod.load_study(args.study, quick=args.quick, only_tasks=only)
+    except study_mod.StudyError as e:
+        print(f"run: {e}", file=sys.stderr)
+        return 2
+    if not pathlib.Path(args.binary).is_file():
+        print(f"run: no axisbench binary at {args.binary} (run scripts/build.sh)", file=sys.stderr)
+        return 2
+    part = f"{st['name']}_{'+'.join(only)}" if only else st["name"]
+    out = args.out or (ROOT / "results" / "tmp" / f"{part}_quick" if args.quick
+                       else ROOT / "results" / "tmp" / part if only
+                       else ROOT / "results" / st["name"])
+    if args.merge:
+        try:
+            summarize.merge(st, args.merge, out, str(pathlib.Path(args.binary).resolve()))
+        except summarize.MergeError as e:
+            print(f"run: --merge: {e}", file=sys.stderr)
+            return 2
+        print(f"run: {len(args.merge)} parts joined: {out / 'summary.md'}")
+        return 0
+    cache = args.cache.resolve()
+    t0 = time.monotonic()
+    runner = Runner(st, cache, str(pathlib.Path(args.binary).resolve()), args.workers)
+    try:
+        runner.execute(dry_run=args.dry_run)
+    except StageError as e:
+        print(f"run: error: {e}", file=sys.stderr)
+        return 1
+    if args.dry_run:
+        return 0
+    t1 = time.monotonic()
+    summarize.write(st, runner, out, str(pathlib.Path(args.binary).resolve()))
+    by_kind = {}
+    for s in runner.stages:
+        by_kind.setdefault(s.kind, [0, 0.0, 0])
+        by_kind[s.kind][0] += 1
+        by_kind[s.kind][2] += s.ran
+        if s.ran:
+            by_kind[s.kind][1] += s.wall_s
+    print(f"run: done in {time.monotonic() - t0:.1f} s (summary {time.monotonic() - t1:.1f} s); "
+          + "; ".join(f"{k}: {n} stages, {r} run now in {w:.1f} s" for k, (n, w, r) in by_kind.items()))
+    print(f"run: {out / 'summary.md'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

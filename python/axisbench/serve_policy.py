@@ -1,0 +1,439 @@
+"""Reference policy server for axisbench, speaking openpi's websocket policy protocol.
+
+Protocol (DESIGN.md, "Wire protocol"): after the websocket handshake the server sends one
+msgpack map of metadata; then, for each binary frame holding a msgpack map (the observation),
+it replies with one binary frame holding a msgpack map {"actions": float32 array of shape
+(H, action_dim) or (action_dim,), "server_timing": {...}, ...}. numpy arrays travel as maps
+with bin keys b"__ndarray__" -> True, b"data", b"dtype", b"shape". When handling a request
+raises, the server sends the traceback as a text frame and closes the connection (code 1011).
+
+Policies are classes with infer(obs) -> dict and reset(); add one to POLICIES to serve it.
+
+Run with Debian's interpreter (/usr/bin/python3: numpy, msgpack, websockets 10.4). On start
+the server prints one line to stdout, "serve_policy: listening on ws://HOST:PORT" (with the
+port the system chose for --port 0); logs go to stderr.
+"""
+
+import argparse
+import asyncio
+import importlib
+import json
+import logging
+import pathlib
+import signal
+import sys
+import time
+import traceback
+
+import numpy as np
+import websockets
+import websockets.exceptions
+
+from axisbench.protocol import packb, unpackb
+
+logger = logging.getLogger("serve_policy")
+
+# ------------------------------------------------------------------------------------------
+# policies
+
+
+class BasePolicy:
+    """A policy: infer(obs) -> dict holding "actions"; reset() forgets episode state."""
+
+    name = "base"
+
+    def __init__(self, args):
+        self.action_dim = args.action_dim
+        self.chunk = args.chunk  # None: one action of shape (action_dim,)
+
+    def action_shape(self):
+        return (self.action_dim,) if self.chunk is None else (self.chunk, self.action_dim)
+
+    def metadata(self) -> dict:
+        return {
+            "policy": self.name,
+            "action_dim": self.action_dim,
+            "action_horizon": 1 if self.chunk is None else self.chunk,
+            "server": "axisbench scripts/serve_policy.py",
+        }
+
+    def infer(self, obs: dict) -> dict:
+        raise NotImplementedError
+
+    def reset(self) -> None:
+        pass
+
+    def close(self) -> None:
+        """Called once when the server stops."""
+
+    def stats(self) -> dict:
+        """What the server reports of its run when it stops (serve_policy --stats)."""
+        return {"policy": self.name}
+
+
+class ZeroPolicy(BasePolicy):
+    """Always the zero action: no motion, gripper at 0."""
+
+    name = "zero"
+
+    def infer(self, obs):
+        return {"actions": np.zeros(self.action_shape(), dtype=np.float32)}
+
+
+class NoisePolicy(BasePolicy):
+    """Gaussian displacements (stddev --scale, metres and radians), gripper uniform in
+    [-1, 1]; the sequence depends on --seed only."""
+
+    name = "noise"
+
+    def __init__(self, args):
+        super().__init__(args)
+        self.seed = args.seed
+        self.scale = args.scale
+        self.rng = np.random.default_rng(self.seed)
+
+    def infer(self, obs):
+        a = self.rng.normal(0.0, self.scale, self.action_shape())
+        a[..., -1] = self.rng.uniform(-1.0, 1.0, a[..., -1].shape)
+        return {"actions": a.astype(np.float32)}
+
+    def reset(self):
+        self.rng = np.random.default_rng(self.seed)
+
+
+class OraclePolicy(BasePolicy):
+    """Reaches the object named --target from the privileged keys that `axisbench eval
+    --privileged` adds ("privileged/<target>_pos"), with the TCP position from
+    "observation/state": above it, down to its centre + --grasp-dz, close, lift by --lift.
+    Stateless (each reply follows from the observation), so it needs no reset."""
+
+    name = "oracle"
+    approach = 0.10      # m above the grasp point before descending
+    max_step = 0.02      # m per action
+    xy_tolerance = 0.004
+    z_tolerance = 0.004
+    closed_below = 0.098  # m finger opening: the gripper has closed on something
+
+    def __init__(self, args):
+        super().__init__(args)
+        self.target = args.target
+        self.grasp_dz = args.grasp_dz
+        self.lift = args.lift
+
+    def infer(self, obs):
+        key = f"privileged/{self.target}_pos"
+        if key not in obs:
+            raise KeyError(f"oracle needs {key}: run axisbench eval with --privileged")
+        state = np.asarray(obs["observation/state"], dtype=np.float64)
+        tcp, opening = state[:3], state[6] + state[7]
+        grasp = np.asarray(obs[key], dtype=np.float64) + [0.0, 0.0, self.grasp_dz]
+        above = grasp + [0.0, 0.0, self.approach]
+        gripper = -1.0
+        xy_error = np.linalg.norm(tcp[:2] - grasp[:2])
+        if opening < self.closed_below and tcp[2] < grasp[2] + self.approach:
+            goal, gripper = grasp + [0.0, 0.0, self.lift], 1.0  # holding: lift
+        elif xy_error > self.xy_tolerance:
+            # Travel at the approach height; rise first if below it.
+            goal = above if tcp[2] >= above[2] - 0.02 else np.array([tcp[0], tcp[1], above[2]])
+        elif abs(tcp[2] - grasp[2]) > self.z_tolerance:
+            goal = grasp
+        else:
+            goal, gripper = grasp, 1.0
+        delta = goal - tcp
+        norm = np.linalg.norm(delta)
+        if norm > self.max_step:
+            delta *= self.max_step / norm
+        action = np.zeros(self.action_dim, dtype=np.float32)
+        action[:3] = delta
+        action[-1] = gripper
+        shape = self.action_shape()
+        return {"actions": np.broadcast_to(action, shape).astype(np.float32)}
+
+
+class BCPolicy(BasePolicy):
+    """The behaviour-cloning policy in --checkpoint (axisbench.train_bc; the network and its
+    preprocessing are axisbench.bc_model's, shared with training). Replies with its action
+    chunk: (7,) for a checkpoint trained with --chunk 1, else (H, 7). Stateless. torch is
+    imported here only, so the other policies run without it; --threads torch threads."""
+
+    name = "bc"
+
+    def __init__(self, args):
+        super().__init__(args)
+        if args.checkpoint is None:
+            raise SystemExit("serve_policy: --policy bc needs --checkpoint")
+        from axisbench import bc_model  # pins the CPU kernels, then imports torch
+        bc_model.torch.set_num_threads(args.threads)
+        self.bc_model = bc_model
+        self.predictor = bc_model.Predictor(args.checkpoint)
+        self.chunk = self.predictor.config["chunk"]
+        self.action_dim = bc_model.ACTION_DIM
+        self.infer_ms = []
+
+    def metadata(self):
+        meta = super().metadata()
+        meta["checkpoint"] = str(self.predictor.checkpoint.get("train", {}).get("demos_file", ""))
+        meta["bc_config"] = self.predictor.config
+        meta["cues"] = [c["name"] for c in self.bc_model.config_cues(self.predictor.config)]
+        return meta
+
+    def infer(self, obs):
+        start = time.monotonic()
+        actions = self.predictor.infer(obs)
+        self.infer_ms.append((time.monotonic() - start) * 1e3)
+        return {"actions": actions[0] if self.chunk == 1 else actions}
+
+    def stats(self):
+        out = {**super().stats(), "queries": len(self.infer_ms),
+               "numerics": self.bc_model.numerics.provenance()}
+        if self.infer_ms:
+            ms = np.asarray(self.infer_ms)
+            out.update(infer_ms_p50=float(np.median(ms)), infer_ms_p90=float(np.percentile(ms, 90)))
+        return out
+
+    def close(self):
+        s = self.stats()
+        if s["queries"]:
+            print(f"serve_policy: bc: {s['queries']} queries, inference (preprocessing + forward) "
+                  f"median {s['infer_ms_p50']:.2f} ms, p90 {s['infer_ms_p90']:.2f} ms",
+                  file=sys.stderr, flush=True)
+
+
+POLICIES = {cls.name: cls for cls in (ZeroPolicy, NoisePolicy, OraclePolicy, BCPolicy)}
+
+# ------------------------------------------------------------------------------------------
+# faults (testing aids)
+
+FAULTS = ("nan", "bad-shape", "text-error", "hang", "delay", "close")
+
+
+class InjectedFault(RuntimeError):
+    pass
+
+
+class Faults:
+    """Which requests (numbered from 0 across all connections) get the fault."""
+
+    def __init__(self, args):
+        self.kind = args.fault
+        self.after = args.fault_after
+        self.count = args.fault_count
+        self.delay = args.fault_delay
+
+    def applies(self, index: int) -> bool:
+        if self.kind is None or index < self.after:
+            return False
+        return self.count == 0 or index < self.after + self.count
+
+
+# ------------------------------------------------------------------------------------------
+# server
+
+
+def _numpy_apply_mask(data, mask: bytes) -> bytes:
+    """websockets' apply_mask (XOR with the 4-byte client mask, repeated) through numpy."""
+    n = len(data)
+    out = np.frombuffer(data, dtype=np.uint8).copy()
+    head = n - n % 4
+    out[:head].view(np.uint32).__ixor__(np.frombuffer(mask, dtype=np.uint32)[0])
+    out[head:] ^= np.frombuffer(mask, dtype=np.uint8)[: n - head]
+    return out.tobytes()
+
+
+def use_fast_unmask() -> bool:
+    """Without websockets' C speedups (Debian's package has none), unmasking a client's frame
+    runs in pure Python: 2.5 ms for four 256x256 images, most of a query's round trip. numpy
+    does it in a fraction of that. Replaces the function in the modules that framing uses;
+    returns whether it did."""
+    try:
+        import websockets.speedups  # noqa: F401
+        return False
+    except ImportError:
+        pass
+    patched = False
+    for module_name in ("websockets.frames", "websockets.legacy.framing"):
+        try:
+            module = importlib.import_module(module_name)
+        except ImportError:
+            continue
+        if hasattr(module, "apply_mask"):
+            module.apply_mask = _numpy_apply_mask
+            patched = True
+    return patched
+
+
+
+def describe_observation(obs: dict) -> dict:
+    """{key: {"dtype", "shape"}} of an observation's arrays, {key: {"type"}} for the rest."""
+    out = {}
+    for key, value in sorted(obs.items(), key=lambda kv: str(kv[0])):
+        key = key.decode() if isinstance(key, bytes) else str(key)
+        if isinstance(value, np.ndarray):
+            out[key] = {"dtype": value.dtype.str, "shape": list(value.shape)}
+        else:
+            out[key] = {"type": type(value).__name__}
+    return out
+
+
+class PolicyServer:
+    def __init__(self, policy: BasePolicy, faults: Faults, max_size: int, record_keys=None):
+        self.policy = policy
+        self.faults = faults
+        self.max_size = max_size
+        self.requests = 0  # requests received, all connections together
+        self.record_keys = record_keys  # path: the first observation's keys are written there
+
+    async def handler(self, websocket):
+        logger.info("connection from %s", websocket.remote_address)
+        await websocket.send(packb(self.policy.metadata()))
+        prev_total_ms = None
+        while True:
+            try:
+                message = await websocket.recv()
+                start = time.monotonic()
+                index = self.requests
+                self.requests += 1
+                fault = self.faults.kind if self.faults.applies(index) else None
+                if isinstance(message, str):
+                    raise ValueError("expected a binary frame, got a text frame")
+                obs = unpackb(message)
+                unpacked = time.monotonic()
+                if not isinstance(obs, dict):
+                    raise ValueError(f"expected a map, got {type(obs).__name__}")
+                if self.record_keys is not None and index == 0:
+                    tmp = pathlib.Path(str(self.record_keys) + ".tmp")
+                    tmp.write_text(json.dumps(describe_observation(obs), indent=1))
+                    tmp.replace(self.record_keys)
+                reply = self.policy.infer(obs)
+                inferred = time.monotonic()
+                reply = await self.apply_fault(fault, reply, websocket)
+                if reply is None:
+                    return
+                timing = {"infer_ms": (inferred - unpacked) * 1e3,
+                          "unpack_ms": (unpacked - start) * 1e3}
+                if prev_total_ms is not None:
+                    timing["prev_total_ms"] = prev_total_ms
+                reply["server_timing"] = timing
+                reply["request_index"] = index
+                await websocket.send(packb(reply))
+                prev_total_ms = (time.monotonic() - start) * 1e3
+            except websockets.exceptions.ConnectionClosed:
+                return
+            except Exception:
+                logger.exception("request failed")
+                await websocket.send(traceback.format_exc())
+                await websocket.close(
+                    code=1011, reason="Internal server error. Traceback included in previous frame.")
+                return
+
+    async def apply_fault(self, fault, reply, websocket):
+        """The reply to send after `fault`, or None when no reply is to be sent."""
+        if fault is None:
+            return reply
+        if fault == "nan":
+            reply["actions"] = reply["actions"].copy()
+            reply["actions"].flat[0] = np.nan
+        elif fault == "bad-shape":
+            reply["actions"] = np.zeros((3, 5), dtype=np.float32)
+        elif fault == "text-error":
+            raise InjectedFault("injected fault: text-error")
+        elif fault == "hang":
+            await websocket.wait_closed()  # never reply; end when the client goes away
+            return None
+        elif fault == "delay":
+            await asyncio.sleep(self.faults.delay)
+        elif fault == "close":
+            await websocket.close(code=1000, reason="injected fault: close")
+            return None
+        return reply
+
+
+async def serve(args):
+    if args.startup_delay > 0:
+        await asyncio.sleep(args.startup_delay)
+    if not args.no_fast_unmask and use_fast_unmask():
+        logger.info("unmasking frames with numpy (websockets has no C speedups)")
+    policy = POLICIES[args.policy](args)
+    server = PolicyServer(policy, Faults(args), args.max_size_mb << 20, args.record_keys)
+    loop = asyncio.get_running_loop()
+    stop = loop.create_future()
+    for sig in (signal.SIGTERM, signal.SIGINT):
+        loop.add_signal_handler(sig, lambda: stop.done() or stop.set_result(None))
+    async with websockets.serve(
+            server.handler, args.host, args.port,
+            max_size=server.max_size,
+            compression=None,  # openpi's choice: images do not deflate well, it costs time
+            ping_interval=None,  # a client busy simulating does not answer pings
+    ) as ws_server:
+        port = ws_server.sockets[0].getsockname()[1]
+        host = f"[{args.host}]" if ":" in args.host else args.host
+        print(f"serve_policy: listening on ws://{host}:{port}", flush=True)
+        await stop
+    policy.close()
+    if args.stats:
+        tmp = pathlib.Path(args.stats + ".tmp")
+        tmp.write_text(json.dumps(policy.stats(), indent=1) + "\n")
+        tmp.replace(args.stats)
+
+
+def parse_args(argv=None):
+    p = argparse.ArgumentParser(
+        description="Serve a reference policy over openpi's websocket protocol.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="""testing aids (--fault KIND applies to requests --fault-after .. +--fault-count,
+numbered from 0 across all connections):
+  nan         the first action entry is NaN
+  bad-shape   actions of shape (3, 5)
+  text-error  the request raises: a text frame with the traceback, then close (code 1011)
+  hang        never reply (the handler ends when the client disconnects)
+  delay       reply after --fault-delay seconds
+  close       close the connection (code 1000) instead of replying
+Every reply carries "request_index", the request's number.""")
+    p.add_argument("--policy", choices=sorted(POLICIES), required=True)
+    p.add_argument("--host", default="127.0.0.1")
+    p.add_argument("--port", type=int, default=8000, help="0: the system picks a free port")
+    p.add_argument("--seed", type=int, default=0, help="noise: random seed")
+    p.add_argument("--scale", type=float, default=0.01, help="noise: stddev of displacements")
+    p.add_argument("--target", default="bowl", help="oracle: the object to reach")
+    p.add_argument("--grasp-dz", type=float, default=0.005,
+                   help="oracle: grasp height above the object's centre, m")
+    p.add_argument("--lift", type=float, default=0.15, help="oracle: lift after closing, m")
+    p.add_argument("--checkpoint", default=None, help="bc: checkpoint from train_bc.py")
+    p.add_argument("--threads", type=int, default=1, help="bc: torch threads")
+    p.add_argument("--action-dim", type=int, default=7)
+    p.add_argument("--chunk", type=int, default=None,
+                   help="reply with H actions, shape (H, action_dim); default one, (action_dim,)")
+    p.add_argument("--max-size-mb", type=int, default=64, help="largest request accepted")
+    p.add_argument("--no-fast-unmask", action="store_true",
+                   help="keep websockets' pure-Python frame unmasking (see use_fast_unmask)")
+    p.add_argument("--startup-delay", type=float, default=0.0,
+                   help="testing aid: seconds to wait before listening")
+    p.add_argument("--fault", choices=FAULTS, default=None, help="testing aid (see below)")
+    p.add_argument("--fault-after", type=int, default=0, metavar="N",
+                   help="testing aid: the first N requests are answered normally")
+    p.add_argument("--fault-count", type=int, default=0, metavar="M",
+                   help="testing aid: the fault hits M requests (0: all from then on)")
+    p.add_argument("--fault-delay", type=float, default=1.0, help="testing aid: delay, seconds")
+    p.add_argument("-v", "--verbose", action="store_true", help="log each connection")
+    p.add_argument("--stats", default=None, metavar="FILE",
+                   help="on stop, write what the policy measured as JSON (bc: queries, inference "
+                        "median and p90 in ms, the CPU kernels' provenance)")
+    p.add_argument("--record-keys", default=None, metavar="FILE",
+                   help="write the first observation's keys with dtype and shape as JSON")
+    args = p.parse_args(argv)
+    if args.chunk is not None and args.chunk < 1:
+        p.error("--chunk must be at least 1")
+    if args.action_dim < 1:
+        p.error("--action-dim must be at least 1")
+    return args
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
+                        stream=sys.stderr, format="serve_policy: %(levelname)s: %(message)s")
+    asyncio.run(serve(args))
+
+
+if __name__ == "__main__":
+    main()

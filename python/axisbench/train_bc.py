@@ -1,0 +1,333 @@
+"""Trains a small convolutional behaviour-cloning policy from an axisbench demonstration file.
+
+    train_bc.py demos.hdf5 --out policy.pt [--cues NAME,...] [--cue] [--views front,wrist]
+        [--image-size 96] [--chunk 1] [--epochs 10] [--batch-size 64] [--lr 1e-3] [--seed 0]
+        [--shift 4] [--encoder spatial_softmax|pooled] [--ray-fusion embed|concat] [--cache DIR]
+
+Reads every data/demo_k (inspect_demos documents the layout): the RGB of each view
+in --views (front = obs/agentview_rgb, wrist = obs/eye_in_hand_rgb), with --cues each named
+cue of each view (obs/<view>_<name>) as bc_model.py describes (image cues add 3 channels, an
+overlay cue replaces the RGB, plucker rays go through their own encoder into a camera embedding,
+or with --ray-fusion concat into the first convolution; the kind comes from the file's `cues`
+attribute), --cue being --cues axis_cue. Every input is brought to --image-size²: rays
+recorded at that size (plucker_64 with --image-size 64) are used as they are, rays of another
+size (plucker at the camera's 256²) are resampled to it (bc_model.resize_rays: area averaging,
+directions renormalised: the rays of the scaled camera within 1e-4 from 256² to 64²); and
+the proprioception (obs/ee_pos, obs/ee_ori, obs/gripper_states); the target is the
+demonstrated 7-D action, or with --chunk H the next H actions (the last one repeated past the
+demonstration's end). The
+network, preprocessing and checkpoint format live in axisbench.bc_model, which
+`serve_policy.py --policy bc` uses too.
+
+Training: MSE on normalised actions, AdamW with a cosine learning-rate decay, random image
+shifts of up to --shift pixels (the same shift for a view's RGB and its cues), data order and
+initialisation from --seed. Two torch threads (this is meant for a small CPU). Prints a progress
+line per epoch with the loss and, at the end, training samples per second.
+
+The checkpoint (torch.save of a dict) holds the config (its `cues`: the names and kinds the
+server needs in the observation), the weights, the action and state
+normalisation statistics, training facts and a probe: two training inputs and the model's
+outputs on them, so that a reloaded checkpoint can be checked to reproduce them exactly.
+"""
+
+import argparse
+import hashlib
+import json
+import os
+import pathlib
+import sys
+import time
+
+import h5py
+import numpy as np
+
+from axisbench import bc_model, numerics  # bc_model pins the CPU kernels before torch loads
+
+import torch  # noqa: E402
+import torch.nn.functional as F  # noqa: E402
+
+DEMO_PREFIX = "demo_"
+PROBE_SAMPLES = 2
+
+
+def demo_names(data):
+    names = [k for k in data if k.startswith(DEMO_PREFIX) and k[len(DEMO_PREFIX):].isdigit()]
+    return sorted(names, key=lambda k: int(k[len(DEMO_PREFIX):]))
+
+
+def recorded_cues(path, names):
+    """[{name, kind}] of the named cues, their kinds from the file's `cues` attribute (files
+    without it hold axis_cue only). SystemExit naming a cue the file does not list."""
+    if not names:
+        return []
+    with h5py.File(path, "r") as f:
+        text = f["data"].attrs.get("cues") if "data" in f else None
+    if isinstance(text, bytes):
+        text = text.decode("utf-8")
+    listed = json.loads(text) if text is not None else [{"name": "axis_cue", "type": "axis"}]
+    by_name = {c["name"]: c for c in listed}
+    out = []
+    for name in names:
+        if name not in by_name:
+            raise SystemExit(f"train_bc: {path}: cue '{name}' is not recorded (the file has "
+                             f"{', '.join(by_name) or 'none'}; add it with axisbench cues)")
+        out.append({"name": name, "kind": bc_model.cue_kind(by_name[name])})
+    return out
+
+
+def load_demos(path, config):
+    """-> dict of arrays: views (list of (N, S, S, C) uint8), rays (list of (N, S, S, R) float32
+    or None per view), state (N, 11) float32, actions (N, 7) float32, demo (N,) int (demo
+    number), step (N,) int."""
+    views = [[] for _ in config["views"]]
+    rays = [[] for _ in config["views"]]
+    state, actions, demo, step = [], [], [], []
+    cues = bc_model.config_cues(config)
+    with h5py.File(path, "r") as f:
+        if "data" not in f:
+            raise SystemExit(f"train_bc: {path}: no 'data' group")
+        names = demo_names(f["data"])
+        if not names:
+            raise SystemExit(f"train_bc: {path}: no demonstrations")
+        for d, name in enumerate(names):
+            g = f["data"][name]
+            obs = g["obs"]
+            for i, view in enumerate(config["views"]):
+                prefix = bc_model.VIEWS[view][0]
+                rgb = obs[f"{prefix}_rgb"][()]
+                arrays = {}
+                for c in cues:
+                    key = f"{prefix}_{c['name']}"
+                    if key not in obs:
+                        raise SystemExit(f"train_bc: {path}: data/{name}/obs/{key} missing")
+                    arrays[c["name"]] = obs[key][()]
+                stacked = [bc_model.stack_view(rgb[t], {k: a[t] for k, a in arrays.items()},
+                                               config) for t in range(rgb.shape[0])]
+                views[i].append(np.stack([im for im, _ in stacked]))
+                if stacked and stacked[0][1] is not None:
+                    rays[i].append(np.stack([r for _, r in stacked]))
+            state.append(bc_model.state_features(obs["ee_pos"][()], obs["ee_ori"][()],
+                                                 obs["gripper_states"][()]))
+            a = np.asarray(g["actions"][()], dtype=np.float32)
+            actions.append(a)
+            demo.append(np.full(len(a), d))
+            step.append(np.arange(len(a)))
+    return {"views": [np.concatenate(v) for v in views],
+            "rays": [np.concatenate(r) if r else None for r in rays],
+            "state": np.concatenate(state),
+            "actions": np.concatenate(actions), "demo": np.concatenate(demo),
+            "step": np.concatenate(step), "demos": len(names)}
+
+
+def load_demos_cached(path, config, cache_dir):
+    """load_demos, kept in cache_dir as .npz keyed by the file's identity and the config's
+    preprocessing keys (views, cue, image size): the seeds of an experiment read it once."""
+    if cache_dir is None:
+        return load_demos(path, config)
+    st = os.stat(path)
+    key = json.dumps([os.path.abspath(path), st.st_size, st.st_mtime_ns, config["views"],
+                      bc_model.config_cues(config), config["image_size"]])
+    cache = pathlib.Path(cache_dir) / (hashlib.sha1(key.encode()).hexdigest()[:16] + ".npz")
+    if cache.exists():
+        z = np.load(cache)
+        n_views = len(config["views"])
+        return {"views": [z[f"view{i}"] for i in range(n_views)],
+                "rays": [z[f"rays{i}"] if f"rays{i}" in z else None for i in range(n_views)],
+                "state": z["state"], "actions": z["actions"], "demo": z["demo"],
+                "step": z["step"], "demos": int(z["demos"])}
+    data = load_demos(path, config)
+    cache.parent.mkdir(parents=True, exist_ok=True)
+    tmp = cache.with_suffix(".tmp.npz")
+    np.savez(tmp, state=data["state"], actions=data["actions"], demo=data["demo"],
+             step=data["step"], demos=data["demos"],
+             **{f"view{i}": v for i, v in enumerate(data["views"])},
+             **{f"rays{i}": r for i, r in enumerate(data["rays"]) if r is not None})
+    tmp.replace(cache)
+    return data
+
+
+def chunk_targets(actions, demo, step, chunk):
+    """(N, chunk, 7): actions t .. t+chunk-1 of the same demonstration, the last one repeated."""
+    n = len(actions)
+    idx = np.arange(n)[:, None] + np.arange(chunk)[None, :]
+    idx = np.minimum(idx, n - 1)
+    same = demo[idx] == demo[:, None]
+    # Past a demonstration's end, repeat its last action: walk back to the last valid index.
+    last = np.array([np.max(np.nonzero(demo == d)[0]) for d in range(demo.max() + 1)])
+    idx = np.where(same, idx, last[demo][:, None])
+    return actions[idx]
+
+
+def normalisation(data):
+    a, s = data["actions"], data["state"]
+    return {"action_mean": a.mean(0), "action_std": np.maximum(a.std(0), bc_model.ACTION_STD_FLOOR),
+            "state_mean": s.mean(0), "state_std": np.maximum(s.std(0), bc_model.STATE_STD_FLOOR)}
+
+
+def random_shift(x: torch.Tensor, pad: int, generator: torch.Generator) -> torch.Tensor:
+    """Each image of (N, C, S, S) shifted by a random integer offset in [-pad, pad] pixels,
+    edges replicated (DrQ's augmentation)."""
+    if pad <= 0:
+        return x
+    n, _, h, w = x.shape
+    padded = F.pad(x, (pad, pad, pad, pad), mode="replicate")
+    offsets = torch.randint(0, 2 * pad + 1, (n, 2), generator=generator)
+    return torch.stack([padded[i, :, oy:oy + h, ox:ox + w]
+                        for i, (oy, ox) in enumerate(offsets.tolist())])
+
+
+def facts_path(checkpoint) -> pathlib.Path:
+    """Where train_bc writes the training facts of `checkpoint` as JSON: model.pt -> model.json."""
+    return pathlib.Path(checkpoint).with_suffix(".json")
+
+
+def parse_args(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("demos", help="axisbench HDF5 demonstration file")
+    p.add_argument("--out", required=True, help="checkpoint to write (.pt)")
+    p.add_argument("--views", default="front,wrist",
+                   help="comma-separated views: front, wrist (default both)")
+    p.add_argument("--cues", default="",
+                   help="recorded cues stacked with each view, NAME[,NAME...] (e.g. "
+                        "axis_cue,plucker; an overlay cue such as axis_overlay replaces the RGB)")
+    p.add_argument("--cue", action="store_true", help="the same as --cues axis_cue")
+    p.add_argument("--image-size", type=int, default=96, help="images resized to this square")
+    p.add_argument("--chunk", type=int, default=1, help="actions predicted per query (H)")
+    p.add_argument("--channels", default="16,32,32,32", help="the four convolutions' widths")
+    p.add_argument("--hidden", type=int, default=256, help="MLP width")
+    p.add_argument("--encoder", choices=bc_model.ENCODERS, default="spatial_softmax",
+                   help="image encoder: spatial-softmax keypoints, or global average pooling")
+    p.add_argument("--ray-fusion", choices=bc_model.RAY_FUSIONS, default="embed",
+                   help="rays cues: their own encoder pooled into a camera embedding (embed), or "
+                        "stacked into the first convolution with the RGB (concat, the old way)")
+    p.add_argument("--epochs", type=int, default=10)
+    p.add_argument("--batch-size", type=int, default=64)
+    p.add_argument("--lr", type=float, default=1e-3)
+    p.add_argument("--weight-decay", type=float, default=1e-4)
+    p.add_argument("--shift", type=int, default=4, help="random image shift, pixels (0: none)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--threads", type=int, default=2, help="torch threads")
+    p.add_argument("--cache", default=None, metavar="DIR",
+                   help="keep the preprocessed dataset here (.npz) for later runs")
+    args = p.parse_args(argv)
+    views = [v for v in args.views.split(",") if v]
+    if not views or any(v not in bc_model.VIEWS for v in views) or len(set(views)) != len(views):
+        p.error(f"--views: a comma-separated subset of {', '.join(bc_model.VIEWS)}")
+    if args.image_size < 8:
+        p.error("--image-size must be at least 8")
+    if args.chunk < 1 or args.epochs < 1 or args.batch_size < 1:
+        p.error("--chunk, --epochs and --batch-size must be at least 1")
+    channels = [int(c) for c in args.channels.split(",")]
+    if len(channels) != 4 or min(channels) < 1:
+        p.error("--channels: four positive integers")
+    if not os.path.exists(args.demos):
+        p.error(f"{args.demos}: no such file")
+    names = [c for c in args.cues.split(",") if c]
+    if args.cue and "axis_cue" not in names:
+        names.insert(0, "axis_cue")
+    if len(set(names)) != len(names):
+        p.error(f"--cues: a name given twice in {args.cues}")
+    cues = recorded_cues(args.demos, names)
+    try:
+        bc_model.check_cues(cues)
+    except ValueError as e:
+        p.error(f"--cues: {e}")
+    args.config = {"views": views, "cues": cues, "image_size": args.image_size,
+                   "chunk": args.chunk, "channels": channels, "hidden": args.hidden,
+                   "encoder": args.encoder}
+    if bc_model.rays_channels(args.config):
+        args.config["ray_fusion"] = args.ray_fusion
+    return args
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    torch.set_num_threads(args.threads)
+    torch.manual_seed(args.seed)
+    config = args.config
+
+    t0 = time.monotonic()
+    data = load_demos_cached(args.demos, config, args.cache)
+    n = len(data["actions"])
+    load_s = time.monotonic() - t0
+    cue_names = ",".join(c["name"] for c in config["cues"])
+    print(f"train_bc: {data['demos']} demos, {n} samples, views {','.join(config['views'])}"
+          f"{' + cues ' + cue_names if cue_names else ''}, {config['image_size']}px, "
+          f"{config['encoder']} encoder, loaded in "
+          f"{load_s:.1f} s", flush=True)
+
+    stats = normalisation(data)
+    targets = chunk_targets(data["actions"], data["demo"], data["step"], config["chunk"])
+    targets = (targets - stats["action_mean"]) / stats["action_std"]
+    state = (data["state"] - stats["state_mean"]) / stats["state_std"]
+    targets_t = torch.from_numpy(targets.astype(np.float32))
+    state_t = torch.from_numpy(state.astype(np.float32))
+
+    model = bc_model.BCNet(config)
+    params = sum(p.numel() for p in model.parameters())
+    opt = torch.optim.AdamW(model.parameters(), lr=args.lr, weight_decay=args.weight_decay)
+    steps_per_epoch = (n + args.batch_size - 1) // args.batch_size
+    sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=args.epochs * steps_per_epoch)
+    order_rng = np.random.default_rng(args.seed)
+    aug = torch.Generator().manual_seed(args.seed)
+
+    train_start = time.monotonic()
+    loss_value = float("nan")
+    for epoch in range(args.epochs):
+        model.train()
+        order = order_rng.permutation(n)
+        total, count = 0.0, 0
+        epoch_start = time.monotonic()
+        for b in range(steps_per_epoch):
+            idx = np.sort(order[b * args.batch_size:(b + 1) * args.batch_size])
+            views = [random_shift(bc_model.images_to_tensor(v[idx], None if r is None else r[idx]),
+                                  args.shift, aug)
+                     for v, r in zip(data["views"], data["rays"])]
+            pred = model(views, state_t[idx])
+            loss = F.mse_loss(pred, targets_t[idx])
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            opt.step()
+            sched.step()
+            total += loss.item() * len(idx)
+            count += len(idx)
+        loss_value = total / count
+        rate = count / (time.monotonic() - epoch_start)
+        print(f"train_bc: epoch {epoch + 1}/{args.epochs} loss {loss_value:.4f} "
+              f"lr {sched.get_last_lr()[0]:.2e} {rate:.0f} samples/s", flush=True)
+    train_s = time.monotonic() - train_start
+    samples_per_s = args.epochs * n / train_s
+
+    model.eval()
+    probe_idx = np.arange(min(PROBE_SAMPLES, n))
+    probe_views = [v[probe_idx] for v in data["views"]]
+    probe_rays = [None if r is None else r[probe_idx] for r in data["rays"]]
+    probe_state = data["state"][probe_idx]
+    probe = {"views": probe_views, "rays": probe_rays, "state": probe_state,
+             "actions": bc_model.predict(model, stats, probe_views, probe_state, probe_rays)}
+    train_info = {"demos_file": os.path.abspath(args.demos), "demos": data["demos"],
+                  "samples": n, "epochs": args.epochs, "batch_size": args.batch_size,
+                  "lr": args.lr, "weight_decay": args.weight_decay, "shift": args.shift,
+                  "seed": args.seed, "final_loss": loss_value, "train_s": train_s,
+                  "samples_per_s": samples_per_s, "parameters": params,
+                  "torch": torch.__version__, "threads": args.threads,
+                  "numerics": numerics.provenance()}
+    ckpt = bc_model.make_checkpoint(model, stats, {"train": train_info, "probe": probe})
+    out = pathlib.Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + ".tmp")
+    torch.save(ckpt, str(tmp))
+    tmp.replace(out)
+    # The same facts as JSON beside the checkpoint, for tools without torch (the study runner).
+    facts = {k: v for k, v in train_info.items() if k != "demos_file"}
+    tmp = facts_path(out).with_name(facts_path(out).name + ".tmp")
+    tmp.write_text(json.dumps(facts, indent=1) + "\n")
+    tmp.replace(facts_path(out))
+    print(f"train_bc: {params} parameters, {args.epochs} epochs in {train_s:.1f} s, "
+          f"{samples_per_s:.0f} training samples/s, final loss {loss_value:.4f} -> {out}",
+          flush=True)
+
+
+if __name__ == "__main__":
+    main()
