@@ -11,7 +11,6 @@ class App;
 namespace axisbench::app {
 
 void RegisterInfo(CLI::App& app);
-void RegisterGraspDemo(CLI::App& app);
 void RegisterRender(CLI::App& app);
 void RegisterEval(CLI::App& app);
 void RegisterReport(CLI::App& app);

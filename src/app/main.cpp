@@ -12,7 +12,6 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", axisbench::core::Version());
   app.require_subcommand(1);
   axisbench::app::RegisterInfo(app);
-  axisbench::app::RegisterGraspDemo(app);
   axisbench::app::RegisterRender(app);
   axisbench::app::RegisterEval(app);
   axisbench::app::RegisterReport(app);
