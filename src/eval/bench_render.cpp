@@ -10,7 +10,7 @@
 namespace axisbench::eval {
 
 ObservationBenchResult BenchObservations(const ObservationBenchOptions& options) {
-  sim::World world(sim::BenchScene());
+  sim::World world(sim::BenchScene(), sim::BenchPlacement());
   core::Camera front;
   front.intrinsics =
       core::Intrinsics::FromVerticalFov(options.front_fovy_deg, options.width, options.height);
@@ -40,7 +40,7 @@ ObservationBenchResult BenchObservations(const ObservationBenchOptions& options)
     if (static_cast<int>(recent.size()) > history_length) recent.erase(recent.begin());
     history.push_back(recent);
   }
-  const core::VisualModel model = world.VisualModel();
+  const core::VisualModel model = world.model().VisualModel();
   render::Renderer renderer(model);
   std::vector<std::vector<cue::CueOutput>> outputs(2, std::vector<cue::CueOutput>(options.cues.size()));
   auto compute_cues = [&](const render::BenchObservation& obs,

@@ -106,29 +106,45 @@ ObservationConfig CueObservation(std::vector<cue::CueSpec> cues) {
   return c;
 }
 
-// Runs episodes k, k + n, k + 2n, ... into `path`; appends "index kept" lines to `log`.
-void RunDemoWorker(const DemoOptions& o, const task::TaskSpec& task, int k, int n,
-                   const fs::path& path, const fs::path& log) {
+struct LogLine {
+  int index;
+  bool kept, success;
+};
+
+std::vector<LogLine> ReadLog(const fs::path& log) {
+  std::vector<LogLine> out;
+  std::ifstream in(log);
+  LogLine l;
+  while (in >> l.index >> l.kept >> l.success) out.push_back(l);
+  return out;
+}
+
+}  // namespace
+
+void RecordDemoPart(const DemoOptions& o, const task::TaskSpec& task, int k, int n,
+                    const fs::path& path, const fs::path& log) {
   io::DemoWriter writer(path, EnvArgs(task, o));
   const std::vector<cue::CueSpec> cues = DemoCues(task, o);
-  std::unique_ptr<Observer> observer;
+  // The world model is built once per worker (URDFs parsed, meshes loaded once); each episode
+  // gets a fresh world of it.
+  const auto model = std::make_shared<const sim::WorldModel>(task::MakeWorldSpec(task));
+  Observer observer(task, model->VisualModel(), CueObservation(cues));
   EpisodeOptions eo;
   eo.build_observation = false;  // the expert reads the world, not the observation
   for (int i = k; i < o.episodes; i += n) {
     core::Rng rng = core::Rng::ForEpisode(o.seed, static_cast<uint64_t>(i));
     const task::InitialPlacement placement = task::SampleInitialPlacement(task, rng);
     const uint64_t expert_seed = rng.NextU64();
-    sim::World world(task::MakeWorldSpec(task, placement));
-    if (!observer) observer = std::make_unique<Observer>(task, world, CueObservation(cues));
+    sim::World world(model, task::SimPlacement(task, placement));
     const double azimuth = o.azimuths_deg[static_cast<size_t>(i) % o.azimuths_deg.size()];
-    observer->SetEpisode(azimuth, {}, expert_seed);
+    observer.SetEpisode(azimuth, {}, expert_seed);
     ExpertPolicy expert(task, world, expert_seed);
     io::DemoRecord demo;
     demo.seed = expert_seed;
     demo.attributes["azimuth_offset_deg"] = azimuth;
     demo.attributes["azimuth_deg"] = task.cameras.front.azimuth_deg + azimuth;
     const EpisodeStats s = RunEpisode(
-        world, *observer, expert, task, eo,
+        world, observer, expert, task, eo,
         [&](const sim::World& w, const Frame& f, const sim::Action& a) {
           Record(demo, w, f, a, cues);
         });
@@ -147,21 +163,6 @@ void RunDemoWorker(const DemoOptions& o, const task::TaskSpec& task, int k, int 
   }
   writer.Close();
 }
-
-struct LogLine {
-  int index;
-  bool kept, success;
-};
-
-std::vector<LogLine> ReadLog(const fs::path& log) {
-  std::vector<LogLine> out;
-  std::ifstream in(log);
-  LogLine l;
-  while (in >> l.index >> l.kept >> l.success) out.push_back(l);
-  return out;
-}
-
-}  // namespace
 
 DemoSummary GenerateDemos(const DemoOptions& o) {
   if (o.episodes < 1) throw InputError("--episodes must be at least 1");
@@ -199,8 +200,8 @@ DemoSummary GenerateDemos(const DemoOptions& o) {
   const std::vector<int> codes = RunWorkers(
       n, "demo",
       [&](int k) {
-        RunDemoWorker(o, task, k, n, work / ("part" + std::to_string(k) + ".hdf5"),
-                      work / ("part" + std::to_string(k) + ".log"));
+        RecordDemoPart(o, task, k, n, work / ("part" + std::to_string(k) + ".hdf5"),
+                       work / ("part" + std::to_string(k) + ".log"));
         return 0;
       },
       [&] { progress(false); });
@@ -261,7 +262,7 @@ ReplayResult ReplayDemo(const fs::path& file, int k) {
     throw InputError(file.string() + ": demo_" + std::to_string(k) + ": no episode of run seed " +
                      std::to_string(run_seed) + " has expert seed " + std::to_string(demo.seed));
   }
-  sim::World world(task::MakeWorldSpec(task, placement));
+  sim::World world(task::MakeWorldSpec(task), task::SimPlacement(task, placement));
   const int S = demo.state_size;
   if (S != world.state_size()) {
     throw InputError(file.string() + ": demo_" + std::to_string(k) + ": states have " +
@@ -309,8 +310,9 @@ AddCuesSummary AddCuesToDemos(const AddCuesOptions& o) {
   // recorded one of its name.
   const std::vector<cue::CueSpec> listed = cue::MergeCueLists(cues, recorded);
 
-  sim::World world(task::MakeWorldSpec(task, task::DefaultPlacement(task)));
-  Observer observer(task, world, CueObservation(cues));
+  sim::World world(task::MakeWorldSpec(task),
+                   task::SimPlacement(task, task::DefaultPlacement(task)));
+  Observer observer(task, world.model().VisualModel(), CueObservation(cues));
   io::DemoWriter writer(o.out, reader.env_args());
   writer.SetDataAttribute("cues", cue::CueListToJson(listed).dump());
   AddCuesSummary summary;

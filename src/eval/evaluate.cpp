@@ -157,6 +157,9 @@ WorkerResult RunWorker(const EvalOptions& o, const task::TaskSpec& task, const S
   if (todo.empty()) return r;
   const std::unique_ptr<policy::Policy> policy =
       o.in_process_policy ? o.in_process_policy() : Connect<policy::RemotePolicy>(o);
+  // The world model is built once per worker (URDFs parsed, meshes loaded once); each episode
+  // gets a fresh world of it.
+  const auto model = std::make_shared<const sim::WorldModel>(task::MakeWorldSpec(task));
   std::unique_ptr<sim::World> world;
   std::unique_ptr<Observer> observer;
   EpisodeOptions eo;
@@ -167,8 +170,11 @@ WorkerResult RunWorker(const EvalOptions& o, const task::TaskSpec& task, const S
   for (int index : todo) {
     const EpisodeSpec e = EnumerateEpisode(task, sweep, index);
     // A fresh world per episode: its initial state depends on (sweep, index) only.
-    world = std::make_unique<sim::World>(task::MakeWorldSpec(task, EpisodePlacement(task, sweep, e)));
-    if (!observer) observer = std::make_unique<Observer>(task, *world, sweep.observation);
+    world = std::make_unique<sim::World>(
+        model, task::SimPlacement(task, EpisodePlacement(task, sweep, e)));
+    if (!observer) {
+      observer = std::make_unique<Observer>(task, model->VisualModel(), sweep.observation);
+    }
     observer->SetEpisode(sweep.azimuth_offsets_deg[e.azimuth], sweep.perturbations[e.perturbation],
                          e.seed);
     std::unique_ptr<io::VideoWriter> video;

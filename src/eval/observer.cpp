@@ -20,10 +20,11 @@ core::Intrinsics IntrinsicsOf(const task::CameraIntrinsicsSpec& spec) {
   return k;
 }
 
-Observer::Observer(const task::TaskSpec& task, const sim::World& world, ObservationConfig config)
+Observer::Observer(const task::TaskSpec& task, const core::VisualModel& visual,
+                   ObservationConfig config)
     : task_(&task),
       config_(std::move(config)),
-      renderer_(std::make_unique<render::Renderer>(world.VisualModel())) {
+      renderer_(std::make_unique<render::Renderer>(visual)) {
   if (config_.cues) cues_ = config_.cue_list ? *config_.cue_list : task.cues;
   for (const auto& c : cues_) {
     need_depth_ = need_depth_ || c.needs_depth();
@@ -56,6 +57,8 @@ int Observer::CueIndex(const std::string& name) const {
 }
 
 Observer::~Observer() = default;
+
+const render::Renderer& Observer::renderer() const { return *renderer_; }
 
 void Observer::SetEpisode(double azimuth_offset_deg, const cue::Perturbation& perturbation,
                           uint64_t seed) {

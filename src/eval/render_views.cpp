@@ -54,11 +54,12 @@ std::vector<std::filesystem::path> RenderTaskViews(const std::filesystem::path& 
                                                    const RenderViewsOptions& options) {
   const task::TaskSpec task = task::LoadTask(task_path);
   core::Rng rng = core::Rng::ForEpisode(options.seed, 0);
-  sim::World world(task::MakeWorldSpec(task, task::SampleInitialPlacement(task, rng)));
+  sim::World world(task::MakeWorldSpec(task),
+                   task::SimPlacement(task, task::SampleInitialPlacement(task, rng)));
   if (options.expert_steps < 0) throw InputError("--expert-steps must be >= 0");
   ObservationConfig config;
   config.cue_list = options.cues ? cue::SelectCues(*options.cues, task.cues) : task.cues;
-  Observer observer(task, world, config);
+  Observer observer(task, world.model().VisualModel(), config);
   observer.SetEpisode(options.azimuth_offset_deg, {}, options.seed);
   if (options.expert_steps > 0) {
     ExpertPolicy expert(task, world, options.seed);

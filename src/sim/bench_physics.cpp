@@ -5,6 +5,8 @@
 #include <cmath>
 #include <vector>
 
+#include "bench_access.hpp"
+
 namespace axisbench::sim {
 
 WorldSpec BenchScene(const PhysicsConfig& physics) {
@@ -12,19 +14,22 @@ WorldSpec BenchScene(const PhysicsConfig& physics) {
   spec.physics = physics;
   ObjectSpec cube;
   cube.name = "cube";
-  cube.xy = {0.45, 0.0};
   ObjectSpec can;
   can.name = "can";
   can.shape = ObjectShape::kCylinder;
   can.size = {0.03, 0.03, 0.08};
-  can.xy = {0.55, 0.15};
   ObjectSpec bowl;
   bowl.name = "bowl";
   bowl.shape = ObjectShape::kBowl;
   bowl.size = {0.07, 0.006, 0.05};
-  bowl.xy = {0.5, -0.2};
   spec.objects = {cube, can, bowl};
   return spec;
+}
+
+Placement BenchPlacement() {
+  Placement p;
+  p.objects = {{{0.45, 0.0}, 0.0}, {{0.55, 0.15}, 0.0}, {{0.5, -0.2}, 0.0}};  // cube, can, bowl
+  return p;
 }
 
 namespace {
@@ -62,17 +67,17 @@ Action BenchAction(int step) {
 }
 
 PhysicsBenchResult BenchPhysics(const PhysicsBenchOptions& options) {
-  World world(BenchScene(options.physics));
+  World world(BenchScene(options.physics), BenchPlacement());
   for (int i = 0; i < options.warmup_steps; ++i) world.Step(BenchAction(i));
   // The motor targets of the timed motion, recorded once outside the timing.
   std::vector<double> targets;
   world.Reset();
-  world.RecordMotorTargets(&targets);
+  BenchAccess::RecordMotorTargets(world, &targets);
   for (int i = 0; i < options.steps; ++i) world.Step(BenchAction(i));
-  world.RecordMotorTargets(nullptr);
+  BenchAccess::RecordMotorTargets(world, nullptr);
   const std::vector<double> harness_end = PhysicalState(world);
   world.Reset();
-  world.ReplayMotorTargets(targets);
+  BenchAccess::ReplayMotorTargets(world, targets);
   PhysicsBenchResult result;
   result.plain_matches_harness = PhysicalState(world) == harness_end;
 
@@ -84,7 +89,7 @@ PhysicsBenchResult BenchPhysics(const PhysicsBenchOptions& options) {
     harness_rates.push_back(options.steps / Seconds(t0));
     world.Reset();
     t0 = std::chrono::steady_clock::now();
-    world.ReplayMotorTargets(targets);
+    BenchAccess::ReplayMotorTargets(world, targets);
     plain_rates.push_back(options.steps / Seconds(t0));
   }
   result.control_steps_per_s = Median(harness_rates);
@@ -93,7 +98,7 @@ PhysicsBenchResult BenchPhysics(const PhysicsBenchOptions& options) {
   result.physics_steps_per_s = result.control_steps_per_s * world.substeps_per_control();
   result.realtime_factor = result.control_steps_per_s * world.control_period();
   result.num_objects = world.num_objects();
-  result.num_motors = world.num_motors();
+  result.num_motors = BenchAccess::NumMotors(world);
   result.options = options;
   return result;
 }

@@ -217,10 +217,10 @@ ObjectGeometry BuildObjectGeometry(const ObjectSpec& spec) {
 }
 
 core::Pose RestingPose(const ObjectSpec& spec, const ObjectGeometry& geometry,
-                       double table_top_z) {
+                       const PlanarPose& pose, double table_top_z) {
   core::Pose X = core::Pose::Identity();
-  X.linear() = Eigen::AngleAxisd(spec.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  X.translation() = Eigen::Vector3d(spec.xy.x(), spec.xy.y(), table_top_z + geometry.com_height);
+  X.linear() = Eigen::AngleAxisd(pose.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  X.translation() = Eigen::Vector3d(pose.xy.x(), pose.xy.y(), table_top_z + geometry.com_height);
   if (spec.on_side) {
     X.linear() = X.linear() * Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
     X.translation().z() = table_top_z + spec.size.x();

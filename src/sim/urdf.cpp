@@ -6,6 +6,8 @@
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <map>
+#include <mutex>
 #include <sstream>
 #include <urdf_parser/urdf_parser.h>
 
@@ -256,7 +258,25 @@ RobotModel ParseUrdf(const std::string& xml, const std::string& source,
   return out;
 }
 
+namespace {
+std::mutex parse_count_mutex;
+std::map<std::string, int>& ParseCounts() {
+  static std::map<std::string, int> counts;
+  return counts;
+}
+}  // namespace
+
+int UrdfParseCount(const std::filesystem::path& path) {
+  const std::lock_guard<std::mutex> lock(parse_count_mutex);
+  const auto it = ParseCounts().find(path.lexically_normal().string());
+  return it == ParseCounts().end() ? 0 : it->second;
+}
+
 RobotModel LoadUrdf(const std::filesystem::path& path) {
+  {
+    const std::lock_guard<std::mutex> lock(parse_count_mutex);
+    ++ParseCounts()[path.lexically_normal().string()];
+  }
   std::ifstream in(path);
   if (!in) throw InputError(path.string() + ": cannot open URDF file");
   std::stringstream buffer;

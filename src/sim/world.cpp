@@ -10,6 +10,8 @@
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
 #include <cmath>
+#include <cstdio>
+#include <map>
 #include <optional>
 
 #include <Eigen/Eigenvalues>
@@ -17,6 +19,7 @@
 #include "axisbench/core/error.hpp"
 #include "axisbench/core/mesh.hpp"
 #include "axisbench/core/resources.hpp"
+#include "bench_access.hpp"
 #include "bullet_convert.hpp"
 
 namespace axisbench::sim {
@@ -53,11 +56,9 @@ std::unique_ptr<btCollisionShape> MakeCylinderHull(double radius, double length)
 }
 
 // A mesh collides as the convex hull of its vertices (inflated by the hull margin).
-std::unique_ptr<btCollisionShape> MakeMeshHull(const std::string& path,
-                                               const Eigen::Vector3d& scale) {
-  const core::TriangleMesh mesh = core::LoadMesh(path, scale);
+std::unique_ptr<btCollisionShape> MakeMeshHull(const std::vector<Eigen::Vector3f>& vertices) {
   auto hull = std::make_unique<btConvexHullShape>();
-  for (const auto& p : mesh.positions) hull->addPoint(btVector3(p.x(), p.y(), p.z()), false);
+  for (const auto& p : vertices) hull->addPoint(btVector3(p.x(), p.y(), p.z()), false);
   hull->recalcLocalAabb();
   hull->optimizeConvexHull();
   hull->setMargin(kHullMargin);
@@ -212,7 +213,16 @@ RobotLayout BuildLayout(const RobotModel& model, int gripper_root_link) {
 
 }  // namespace
 
-struct World::Impl {
+namespace {
+// The key of a collision mesh in WorldModel::Impl::mesh_vertices: its file and scale.
+std::string MeshKey(const std::string& path, const Eigen::Vector3d& scale) {
+  char text[96];
+  std::snprintf(text, sizeof text, "|%a|%a|%a", scale.x(), scale.y(), scale.z());
+  return path + text;
+}
+}  // namespace
+
+struct WorldModel::Impl {
   WorldSpec spec;
   RobotModel model;
   ArmKinematics arm;
@@ -221,7 +231,6 @@ struct World::Impl {
   struct Articulation {
     RobotModel model;
     RobotLayout layout;
-    core::Pose X_WB = core::Pose::Identity();
   };
   std::vector<Articulation> articulated;
   int tcp_link = -1;
@@ -231,7 +240,117 @@ struct World::Impl {
   std::vector<int> finger_bullet_links;  // Bullet link index per finger joint
   double dt = 0.0;
   int substeps = 0;
+  // Vertices of every collision mesh of the robot and the articulated objects, loaded once
+  // (MeshKey -> positions, scaled): each episode builds its hulls from these.
+  std::map<std::string, std::vector<Eigen::Vector3f>> mesh_vertices;
 
+  explicit Impl(WorldSpec s)
+      : spec(std::move(s)),
+        model(LoadUrdf(core::ResolveResource(spec.robot_urdf))),
+        arm(model, spec.control.tcp_link) {
+    const auto& pc = spec.physics;
+    if (!(pc.physics_hz > 0 && pc.control_hz > 0 && pc.solver_iterations > 0)) {
+      throw InputError("physics: rates and solver_iterations must be positive");
+    }
+    const double ratio = pc.physics_hz / pc.control_hz;
+    if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1) {
+      throw InputError("physics: physics_hz / control_hz must be a positive integer");
+    }
+    substeps = static_cast<int>(std::round(ratio));
+    dt = 1.0 / pc.physics_hz;
+    tcp_link = model.LinkIndex(spec.control.tcp_link);
+    finger_joint = model.JointIndex(spec.control.finger_joint);
+    finger_joints.push_back(finger_joint);
+    for (size_t j = 0; j < model.joints.size(); ++j) {
+      if (model.joints[j].mimic && model.joints[j].mimic->joint == finger_joint) {
+        finger_joints.push_back(static_cast<int>(j));
+      }
+    }
+    if (static_cast<int>(spec.control.home_q.size()) != arm.dof()) {
+      throw InputError("control.home_q: expected " + std::to_string(arm.dof()) + " values");
+    }
+    layout = BuildLayout(model, model.joints[finger_joint].parent_link);
+    for (int j : arm.joint_indices()) arm_bullet_links.push_back(BulletLinkOf(model, layout, j));
+    for (int j : finger_joints) finger_bullet_links.push_back(BulletLinkOf(model, layout, j));
+    for (const auto& o : spec.objects) object_geometry.push_back(BuildObjectGeometry(o));
+    for (const auto& as : spec.articulated) {
+      Articulation a;
+      a.model = LoadUrdf(core::ResolveResource(as.urdf));
+      a.layout = BuildLayout(a.model, -1);
+      articulated.push_back(std::move(a));
+    }
+    for (size_t i = 0; i < spec.objects.size(); ++i) {
+      for (size_t k = 0; k < i; ++k) {
+        if (spec.objects[i].name == spec.objects[k].name) {
+          throw InputError("objects: duplicate object name '" + spec.objects[i].name + "'");
+        }
+      }
+    }
+    LoadCollisionMeshes(model);
+    for (const auto& a : articulated) LoadCollisionMeshes(a.model);
+  }
+
+  void LoadCollisionMeshes(const RobotModel& m) {
+    for (const auto& link : m.links) {
+      for (const auto& c : link.collisions) {
+        if (c.geometry.kind != core::ShapeKind::kMesh) continue;
+        const std::string key = MeshKey(c.geometry.mesh_path, c.geometry.mesh_scale);
+        if (mesh_vertices.count(key)) continue;
+        mesh_vertices[key] = core::LoadMesh(c.geometry.mesh_path, c.geometry.mesh_scale).positions;
+      }
+    }
+  }
+
+  const std::vector<Eigen::Vector3f>& MeshVertices(const Geometry& g) const {
+    return mesh_vertices.at(MeshKey(g.mesh_path, g.mesh_scale));
+  }
+
+  Eigen::VectorXd HomeQ() const {
+    return Eigen::Map<const Eigen::VectorXd>(spec.control.home_q.data(), arm.dof());
+  }
+
+  double FingerOpenTarget() const { return model.joints[finger_joint].upper; }
+
+  double MimicTarget(int joint, double master) const {
+    const Joint& j = model.joints[joint];
+    return j.mimic ? j.mimic->multiplier * master + j.mimic->offset : master;
+  }
+
+  // Throws InputError unless `p` places every object and articulated object of the spec.
+  void CheckPlacement(const Placement& p) const {
+    if (p.objects.size() != spec.objects.size() ||
+        p.articulated.size() != spec.articulated.size()) {
+      throw InputError("placement has " + std::to_string(p.objects.size()) + " objects and " +
+                       std::to_string(p.articulated.size()) +
+                       " articulated objects; the world has " +
+                       std::to_string(spec.objects.size()) + " and " +
+                       std::to_string(spec.articulated.size()));
+    }
+  }
+};
+
+struct World::Impl {
+  std::shared_ptr<const WorldModel> shared_model;
+  const WorldModel::Impl& data;  // *shared_model's
+  // The model's parts under their names, so the physics code reads the same with or without
+  // the split (all immutable here).
+  const WorldSpec& spec;
+  const RobotModel& model;
+  const ArmKinematics& arm;
+  const RobotLayout& layout;
+  const std::vector<ObjectGeometry>& object_geometry;
+  const std::vector<WorldModel::Impl::Articulation>& articulated;
+  const int tcp_link;
+  const int finger_joint;
+  const std::vector<int>& finger_joints;
+  const std::vector<int>& arm_bullet_links;
+  const std::vector<int>& finger_bullet_links;
+  const double dt;
+  const int substeps;
+
+  // The episode's placement and the articulated bases' world poses it gives.
+  Placement placement;
+  std::vector<core::Pose> articulated_X_WB;
   // Per-episode Bullet objects (rebuilt on Reset).
   struct Physics {
     std::unique_ptr<btDefaultCollisionConfiguration> config;
@@ -277,63 +396,43 @@ struct World::Impl {
                                // URDF speed limit, so a close command squeezes, not slams
   std::vector<double>* motor_log = nullptr;  // RecordMotorTargets
 
-  explicit Impl(WorldSpec s)
-      : spec(std::move(s)),
-        model(LoadUrdf(core::ResolveResource(spec.robot_urdf))),
-        arm(model, spec.control.tcp_link) {
-    const auto& pc = spec.physics;
-    if (!(pc.physics_hz > 0 && pc.control_hz > 0 && pc.solver_iterations > 0)) {
-      throw InputError("physics: rates and solver_iterations must be positive");
-    }
-    const double ratio = pc.physics_hz / pc.control_hz;
-    if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1) {
-      throw InputError("physics: physics_hz / control_hz must be a positive integer");
-    }
-    substeps = static_cast<int>(std::round(ratio));
-    dt = 1.0 / pc.physics_hz;
-    tcp_link = model.LinkIndex(spec.control.tcp_link);
-    finger_joint = model.JointIndex(spec.control.finger_joint);
-    finger_joints.push_back(finger_joint);
-    for (size_t j = 0; j < model.joints.size(); ++j) {
-      if (model.joints[j].mimic && model.joints[j].mimic->joint == finger_joint) {
-        finger_joints.push_back(static_cast<int>(j));
-      }
-    }
-    if (static_cast<int>(spec.control.home_q.size()) != arm.dof()) {
-      throw InputError("control.home_q: expected " + std::to_string(arm.dof()) + " values");
-    }
-    layout = BuildLayout(model, model.joints[finger_joint].parent_link);
-    for (int j : arm.joint_indices()) arm_bullet_links.push_back(BulletLinkOf(model, layout, j));
-    for (int j : finger_joints) finger_bullet_links.push_back(BulletLinkOf(model, layout, j));
-    for (const auto& o : spec.objects) object_geometry.push_back(BuildObjectGeometry(o));
-    for (const auto& as : spec.articulated) {
-      Articulation a;
-      a.model = LoadUrdf(core::ResolveResource(as.urdf));
-      a.layout = BuildLayout(a.model, -1);
-      a.X_WB.linear() = Eigen::AngleAxisd(as.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-      a.X_WB.translation() = Eigen::Vector3d(as.xy.x(), as.xy.y(), spec.table.top_z() + as.z);
-      articulated.push_back(std::move(a));
-    }
-    for (size_t i = 0; i < spec.objects.size(); ++i) {
-      for (size_t k = 0; k < i; ++k) {
-        if (spec.objects[i].name == spec.objects[k].name) {
-          throw InputError("objects: duplicate object name '" + spec.objects[i].name + "'");
-        }
-      }
-    }
+  Impl(std::shared_ptr<const WorldModel> model_ptr, const WorldModel::Impl& mi, Placement p)
+      : shared_model(std::move(model_ptr)),
+        data(mi),
+        spec(data.spec),
+        model(data.model),
+        arm(data.arm),
+        layout(data.layout),
+        object_geometry(data.object_geometry),
+        articulated(data.articulated),
+        tcp_link(data.tcp_link),
+        finger_joint(data.finger_joint),
+        finger_joints(data.finger_joints),
+        arm_bullet_links(data.arm_bullet_links),
+        finger_bullet_links(data.finger_bullet_links),
+        dt(data.dt),
+        substeps(data.substeps) {
+    Place(std::move(p));
     Reset();
   }
 
-  Eigen::VectorXd HomeQ() const {
-    return Eigen::Map<const Eigen::VectorXd>(spec.control.home_q.data(), arm.dof());
+  void Place(Placement p) {
+    data.CheckPlacement(p);
+    placement = std::move(p);
+    articulated_X_WB.clear();
+    for (size_t i = 0; i < spec.articulated.size(); ++i) {
+      const PlanarPose& at = placement.articulated[i];
+      core::Pose X_WB = core::Pose::Identity();
+      X_WB.linear() = Eigen::AngleAxisd(at.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      X_WB.translation() =
+          Eigen::Vector3d(at.xy.x(), at.xy.y(), spec.table.top_z() + spec.articulated[i].z);
+      articulated_X_WB.push_back(X_WB);
+    }
   }
 
-  double FingerOpenTarget() const { return model.joints[finger_joint].upper; }
-
-  double MimicTarget(int joint, double master) const {
-    const Joint& j = model.joints[joint];
-    return j.mimic ? j.mimic->multiplier * master + j.mimic->offset : master;
-  }
+  Eigen::VectorXd HomeQ() const { return data.HomeQ(); }
+  double FingerOpenTarget() const { return data.FingerOpenTarget(); }
+  double MimicTarget(int joint, double master) const { return data.MimicTarget(joint, master); }
 
   btCollisionShape* Own(std::unique_ptr<btCollisionShape> s) {
     phys->shapes.push_back(std::move(s));
@@ -347,7 +446,7 @@ struct World::Impl {
       for (const auto& c : m.links[l].collisions) {
         btCollisionShape* child;
         if (c.geometry.kind == core::ShapeKind::kMesh) {
-          child = Own(MakeMeshHull(c.geometry.mesh_path, c.geometry.mesh_scale));
+          child = Own(MakeMeshHull(data.MeshVertices(c.geometry)));
         } else {
           child = Own(MakePrimitive(c.geometry.kind, c.geometry.size));
         }
@@ -436,9 +535,9 @@ struct World::Impl {
 
   void BuildArticulated() {
     for (size_t i = 0; i < articulated.size(); ++i) {
-      const Articulation& a = articulated[i];
+      const auto& a = articulated[i];
       const ArticulatedSpec& as = spec.articulated[i];
-      auto mb = BuildMultiBody(a.model, a.layout, a.X_WB,
+      auto mb = BuildMultiBody(a.model, a.layout, articulated_X_WB[i],
                                kUserArticulatedBase + kUserArticulatedStride * static_cast<int>(i),
                                false, as.friction);
       // Coulomb joint friction: a velocity motor toward zero with a bounded force.
@@ -522,7 +621,8 @@ struct World::Impl {
                                                     o.fixed ? btVector3(0, 0, 0)
                                                             : ToBt(g.inertia_diagonal));
       info.m_startWorldTransform = ToBt(start_object_poses.empty()
-                                            ? RestingPose(o, g, spec.table.top_z())
+                                            ? RestingPose(o, g, placement.objects[i],
+                                                          spec.table.top_z())
                                             : start_object_poses[i]);
       info.m_friction = o.friction;
       info.m_rollingFriction = o.rolling_friction;
@@ -707,25 +807,79 @@ struct World::Impl {
   }
 };
 
-World::World(WorldSpec spec) : impl_(std::make_unique<Impl>(std::move(spec))) {}
+WorldModel::WorldModel(WorldSpec spec) : impl_(std::make_unique<const Impl>(std::move(spec))) {}
+WorldModel::~WorldModel() = default;
+
+const WorldSpec& WorldModel::spec() const { return impl_->spec; }
+const RobotModel& WorldModel::robot_model() const { return impl_->model; }
+const ArmKinematics& WorldModel::arm() const { return impl_->arm; }
+double WorldModel::control_period() const { return impl_->substeps * impl_->dt; }
+int WorldModel::substeps_per_control() const { return impl_->substeps; }
+int WorldModel::num_objects() const { return static_cast<int>(impl_->spec.objects.size()); }
+int WorldModel::num_articulated() const { return static_cast<int>(impl_->articulated.size()); }
+
+int WorldModel::ObjectIndex(const std::string& name) const {
+  for (int i = 0; i < num_objects(); ++i) {
+    if (impl_->spec.objects[i].name == name) return i;
+  }
+  throw InputError("no object named '" + name + "'");
+}
+
+int WorldModel::ArticulatedIndex(const std::string& name) const {
+  for (int i = 0; i < num_articulated(); ++i) {
+    if (impl_->spec.articulated[i].name == name) return i;
+  }
+  throw InputError("no articulated object named '" + name + "'");
+}
+
+const ObjectGeometry& WorldModel::object_geometry(int i) const {
+  return impl_->object_geometry.at(i);
+}
+
+const RobotModel& WorldModel::articulated_model(int i) const {
+  return impl_->articulated.at(i).model;
+}
+
+World::World(std::shared_ptr<const WorldModel> model, Placement placement) {
+  if (!model) throw InternalError("World: null model");
+  const WorldModel::Impl& m = *model->impl_;
+  impl_ = std::make_unique<Impl>(std::move(model), m, std::move(placement));
+}
+World::World(WorldSpec spec, Placement placement)
+    : World(std::make_shared<const WorldModel>(std::move(spec)), std::move(placement)) {}
 World::~World() = default;
 World::World(World&&) noexcept = default;
 World& World::operator=(World&&) noexcept = default;
 
+const WorldModel& World::model() const { return *impl_->shared_model; }
+const std::shared_ptr<const WorldModel>& World::shared_model() const {
+  return impl_->shared_model;
+}
+const Placement& World::placement() const { return impl_->placement; }
 const WorldSpec& World::spec() const { return impl_->spec; }
 const RobotModel& World::robot_model() const { return impl_->model; }
 const ArmKinematics& World::arm() const { return impl_->arm; }
 double World::time() const { return impl_->time; }
-double World::control_period() const { return impl_->substeps * impl_->dt; }
+double World::control_period() const { return model().control_period(); }
 int World::substeps_per_control() const { return impl_->substeps; }
 
 void World::Reset() { impl_->Reset(); }
+void World::Reset(Placement placement) {
+  impl_->Place(std::move(placement));
+  impl_->Reset();
+}
 void World::Step(const Action& action) { impl_->Step(action); }
 void World::StepPhysics(int substeps) { impl_->StepPhysics(substeps); }
-void World::RecordMotorTargets(std::vector<double>* log) { impl_->motor_log = log; }
-void World::ReplayMotorTargets(std::span<const double> log) { impl_->ReplayMotorTargets(log); }
-int World::num_motors() const {
-  return static_cast<int>(impl_->phys->arm_motors.size() + impl_->phys->finger_motors.size());
+
+void BenchAccess::RecordMotorTargets(World& world, std::vector<double>* log) {
+  world.impl_->motor_log = log;
+}
+void BenchAccess::ReplayMotorTargets(World& world, std::span<const double> log) {
+  world.impl_->ReplayMotorTargets(log);
+}
+int BenchAccess::NumMotors(const World& world) {
+  const auto& phys = *world.impl_->phys;
+  return static_cast<int>(phys.arm_motors.size() + phys.finger_motors.size());
 }
 
 Eigen::VectorXd World::ArmPositions() const {
@@ -759,15 +913,10 @@ void World::SetArmPositions(const Eigen::VectorXd& q) {
   impl_->SyncColliders();
 }
 
-int World::num_objects() const { return static_cast<int>(impl_->spec.objects.size()); }
-
-int World::num_articulated() const { return static_cast<int>(impl_->articulated.size()); }
-
+int World::num_objects() const { return model().num_objects(); }
+int World::num_articulated() const { return model().num_articulated(); }
 int World::ArticulatedIndex(const std::string& name) const {
-  for (int i = 0; i < num_articulated(); ++i) {
-    if (impl_->spec.articulated[i].name == name) return i;
-  }
-  throw InputError("no articulated object named '" + name + "'");
+  return model().ArticulatedIndex(name);
 }
 
 namespace {
@@ -796,14 +945,9 @@ core::Pose World::ArticulatedLinkPose(int i, const std::string& link) const {
   return BodyPoseOf(impl_->phys->articulated[i].get(), placement.body) * placement.X_BL;
 }
 
-const RobotModel& World::articulated_model(int i) const { return impl_->articulated.at(i).model; }
+const RobotModel& World::articulated_model(int i) const { return model().articulated_model(i); }
 
-int World::ObjectIndex(const std::string& name) const {
-  for (int i = 0; i < num_objects(); ++i) {
-    if (impl_->spec.objects[i].name == name) return i;
-  }
-  throw InputError("no object named '" + name + "'");
-}
+int World::ObjectIndex(const std::string& name) const { return model().ObjectIndex(name); }
 
 core::Pose World::ObjectPose(int i) const {
   return FromBt(impl_->phys->objects.at(i)->getWorldTransform());
@@ -823,9 +967,7 @@ void World::SetObjectPose(int i, const core::Pose& X_WO) {
   impl_->phys->world->updateSingleAabb(body);
 }
 
-const ObjectGeometry& World::object_geometry(int i) const {
-  return impl_->object_geometry.at(i);
-}
+const ObjectGeometry& World::object_geometry(int i) const { return model().object_geometry(i); }
 
 bool World::Touching(BodyRef a, BodyRef b, double distance) const {
   // A fresh narrow-phase query of the current poses; the solver's persistent manifolds are
@@ -881,7 +1023,7 @@ core::Pose ReadPose(std::span<const double> s) {
 }
 }  // namespace
 
-int World::state_size() const {
+int WorldModel::state_size() const {
   const int n = static_cast<int>(impl_->layout.movable_joints.size());
   int articulated = 0;
   for (const auto& a : impl_->articulated) {
@@ -890,6 +1032,8 @@ int World::state_size() const {
   return 1 + 2 * n + impl_->arm.dof() + kPoseSize + 2 + kObjectStateSize * num_objects() +
          articulated;
 }
+
+int World::state_size() const { return model().state_size(); }
 
 std::vector<double> World::GetState() const {
   const Impl& s = *impl_;
@@ -994,7 +1138,7 @@ void AppendLinkPoses(const RobotModel& m, const RobotLayout& layout, const btMul
 
 }  // namespace
 
-core::VisualModel World::VisualModel() const {
+core::VisualModel WorldModel::VisualModel() const {
   const Impl& s = *impl_;
   core::VisualModel out;
   core::VisualShape table;

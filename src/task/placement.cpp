@@ -129,7 +129,15 @@ InitialPlacement DefaultPlacement(const TaskSpec& task) {
   return p;
 }
 
-sim::WorldSpec MakeWorldSpec(const TaskSpec& task, const InitialPlacement& placement) {
+sim::WorldSpec MakeWorldSpec(const TaskSpec& task) {
+  sim::WorldSpec w;
+  w.physics = task.physics;
+  for (const auto& o : task.objects) w.objects.push_back(o.spec);
+  for (const auto& a : task.articulated) w.articulated.push_back(a.spec);
+  return w;
+}
+
+sim::Placement SimPlacement(const TaskSpec& task, const InitialPlacement& placement) {
   if (placement.objects.size() != task.objects.size() ||
       placement.articulated.size() != task.articulated.size()) {
     throw InputError("placement for task '" + task.name + "' has " +
@@ -138,21 +146,10 @@ sim::WorldSpec MakeWorldSpec(const TaskSpec& task, const InitialPlacement& place
                      " articulated objects; the task has " + std::to_string(task.objects.size()) +
                      " and " + std::to_string(task.articulated.size()));
   }
-  sim::WorldSpec w;
-  w.physics = task.physics;
-  for (size_t i = 0; i < task.objects.size(); ++i) {
-    sim::ObjectSpec o = task.objects[i].spec;
-    o.xy = placement.objects[i].xy;
-    o.yaw = placement.objects[i].yaw;
-    w.objects.push_back(o);
-  }
-  for (size_t i = 0; i < task.articulated.size(); ++i) {
-    sim::ArticulatedSpec a = task.articulated[i].spec;
-    a.xy = placement.articulated[i].xy;
-    a.yaw = placement.articulated[i].yaw;
-    w.articulated.push_back(a);
-  }
-  return w;
+  sim::Placement p;
+  for (const auto& o : placement.objects) p.objects.push_back({o.xy, o.yaw});
+  for (const auto& a : placement.articulated) p.articulated.push_back({a.xy, a.yaw});
+  return p;
 }
 
 }  // namespace axisbench::task

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "axisbench/core/camera.hpp"
@@ -12,6 +13,8 @@
 #include "axisbench/core/resources.hpp"
 #include "axisbench/eval/observer.hpp"
 #include "axisbench/io/demo_file.hpp"
+#include "axisbench/sim/urdf.hpp"
+#include "axisbench/sim/world.hpp"
 #include "axisbench/task/task_spec.hpp"
 #include "common/subprocess.hpp"
 
@@ -94,6 +97,30 @@ INSTANTIATE_TEST_SUITE_P(Tasks, TaskDemoTest,
                          ::testing::Values("close_pot", "turn_on_stove", "put_both", "stove_moka",
                                            "flip_pot", "open_drawer", "pick_place_bowl"),
                          [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
+
+// The world model is built once per worker: a worker's episodes parse neither the robot's URDF
+// nor an articulated object's again (a task with a stove's URDF).
+TEST_F(DemoTest, AWorkerParsesEachUrdfOnceForAllItsEpisodes) {
+  constexpr int kEpisodes = 3;
+  DemoOptions o;
+  o.task = core::ResolveResource("tasks/turn_on_stove.json");
+  o.episodes = kEpisodes;
+  o.seed = 5;
+  o.progress = false;
+  const task::TaskSpec task = task::LoadTask(o.task);
+  ASSERT_EQ(task.articulated.size(), 1u);
+  const fs::path robot = core::ResolveResource(sim::WorldSpec().robot_urdf);
+  const fs::path stove = core::ResolveResource(task.articulated[0].spec.urdf);
+  const int robot_before = sim::UrdfParseCount(robot), stove_before = sim::UrdfParseCount(stove);
+  const fs::path log = dir_ / "part0.log";
+  RecordDemoPart(o, task, 0, 1, dir_ / "part0.hdf5", log);
+  EXPECT_EQ(sim::UrdfParseCount(robot), robot_before + 1);
+  EXPECT_EQ(sim::UrdfParseCount(stove), stove_before + 1);
+  std::ifstream in(log);
+  int lines = 0;
+  for (std::string line; std::getline(in, line);) lines += !line.empty();
+  EXPECT_EQ(lines, kEpisodes);
+}
 
 TEST_F(DemoTest, AKnownColourObjectLandsWhereTheCameraModelPutsIt) {
   // The pear is a green sphere: at step 0 the pixel where the stored front camera projects its

@@ -14,8 +14,9 @@ class EpisodeTest : public ::testing::Test {
  protected:
   EpisodeTest()
       : task_(task::LoadTask(core::ResolveResource("tasks/pick_up_bowl.json"))),
-        world_(task::MakeWorldSpec(task_, task::DefaultPlacement(task_))),
-        observer_(task_, world_) {}
+        world_(task::MakeWorldSpec(task_),
+               task::SimPlacement(task_, task::DefaultPlacement(task_))),
+        observer_(task_, world_.model().VisualModel()) {}
 
   policy::LocalPolicyServer Server(std::vector<std::string> args) {
     policy::LocalServerOptions o;

@@ -18,13 +18,14 @@ class ObserverTest : public ::testing::Test {
  protected:
   ObserverTest()
       : task_(task::LoadTask(core::ResolveResource("tasks/pick_place_bowl.json"))),
-        world_(task::MakeWorldSpec(task_, task::DefaultPlacement(task_))) {}
+        world_(task::MakeWorldSpec(task_),
+               task::SimPlacement(task_, task::DefaultPlacement(task_))) {}
   task::TaskSpec task_;
   sim::World world_;
 };
 
 TEST_F(ObserverTest, ObservationHasTheDocumentedKeysShapesAndDtypes) {
-  Observer observer(task_, world_);
+  Observer observer(task_, world_.model().VisualModel());
   const Frame& f = observer.Observe(world_);
   const policy::Map obs = observer.ToPolicyObservation(f, world_);
   const int w = task_.cameras.front.intrinsics.width, h = task_.cameras.front.intrinsics.height;
@@ -57,7 +58,7 @@ TEST_F(ObserverTest, ObservationHasTheDocumentedKeysShapesAndDtypes) {
 }
 
 TEST_F(ObserverTest, ZeroPerturbationCuesUseTheTrueCamerasAndAPerturbationIsFixedPerEpisode) {
-  Observer observer(task_, world_);
+  Observer observer(task_, world_.model().VisualModel());
   observer.SetEpisode(10.0, {}, 7);
   const Frame& f = observer.Observe(world_);
   EXPECT_EQ(f.front.cue_camera.X_WC.matrix(), f.front.camera.X_WC.matrix());
@@ -66,7 +67,7 @@ TEST_F(ObserverTest, ZeroPerturbationCuesUseTheTrueCamerasAndAPerturbationIsFixe
   const core::Image cue = f.front.cues[0].image;
   EXPECT_EQ(cue, cue::MakeAxisCue(f.front.camera, f.ee_pos, cue::CueConfig{}).image);
   // A 10 degree azimuth offset moves the front camera about the orbit target.
-  Observer straight(task_, world_);
+  Observer straight(task_, world_.model().VisualModel());
   EXPECT_GT((straight.FrontCamera().X_WC.translation() - f.front.camera.X_WC.translation()).norm(),
             0.1);
 
@@ -93,7 +94,7 @@ TEST_F(ObserverTest, PrivilegedKeysCarryObjectPoses) {
   ObservationConfig config;
   config.privileged = true;
   config.cues = false;
-  Observer observer(task_, world_, config);
+  Observer observer(task_, world_.model().VisualModel(), config);
   const policy::Map obs = observer.ToPolicyObservation(observer.Observe(world_), world_);
   const int bowl = world_.ObjectIndex("bowl");
   EXPECT_TRUE(testing::EigenNear(Eigen::Vector3d(obs.at("privileged/bowl_pos").AsNdArray().AsMatrix()),
@@ -111,7 +112,7 @@ TEST_F(ObserverTest, EveryCueTypeReachesTheObservationWithItsShapeAndDtype) {
   ObservationConfig config;
   config.cue_list =
       Presets({"axis_cue", "reticle", "trace", "plucker", "axis_overlay", "plucker_64"});
-  Observer observer(task_, world_, config);
+  Observer observer(task_, world_.model().VisualModel(), config);
   const Frame& f = observer.Observe(world_);
   const policy::Map obs = observer.ToPolicyObservation(f, world_);
   const int64_t w = task_.cameras.front.intrinsics.width, h = task_.cameras.front.intrinsics.height;
@@ -135,7 +136,7 @@ TEST_F(ObserverTest, EveryCueTypeReachesTheObservationWithItsShapeAndDtype) {
   std::vector<float> rays;
   cue::ComputePluckerRays(f.wrist.cue_camera, &rays);
   EXPECT_EQ(f.wrist.cues[observer.CueIndex("plucker")].values, rays);
-  Observer perturbed(task_, world_, config);
+  Observer perturbed(task_, world_.model().VisualModel(), config);
   cue::Perturbation p;
   p.rotation_deg = 3.0;
   p.focal_pct = 5.0;
@@ -159,11 +160,11 @@ TEST_F(ObserverTest, EveryCueTypeReachesTheObservationWithItsShapeAndDtype) {
 }
 
 TEST_F(ObserverTest, DepthIsRenderedOnlyWhenACueNeedsIt) {
-  Observer plain(task_, world_);
+  Observer plain(task_, world_.model().VisualModel());
   EXPECT_TRUE(plain.Observe(world_).front.depth.empty());
   ObservationConfig config;
   config.cue_list = Presets({"reticle"});
-  Observer with_reticle(task_, world_, config);
+  Observer with_reticle(task_, world_.model().VisualModel(), config);
   const Frame& f = with_reticle.Observe(world_);
   EXPECT_EQ(f.front.depth.size(), f.front.rgb.data.size() / 3);
   EXPECT_EQ(f.wrist.depth.size(), f.wrist.rgb.data.size() / 3);
@@ -176,7 +177,7 @@ TEST_F(ObserverTest, ReticleEndsWhereTheRenderedDepthShowsTheScene) {
   constexpr double kDepthTolM = 0.005;  // end point's camera z vs rendered depth, m
   ObservationConfig config;
   config.cue_list = Presets({"reticle"});
-  Observer observer(task_, world_, config);
+  Observer observer(task_, world_.model().VisualModel(), config);
   const Frame& f = observer.Observe(world_);
   const cue::ReticleConfig rc;
   for (const View* v : {&f.front, &f.wrist}) {
@@ -202,7 +203,7 @@ TEST_F(ObserverTest, ReticleEndsWhereTheRenderedDepthShowsTheScene) {
 TEST_F(ObserverTest, TraceFollowsTheTcpOverTheLastStepsOfTheEpisode) {
   ObservationConfig config;
   config.cue_list = Presets({"trace"});
-  Observer observer(task_, world_, config);
+  Observer observer(task_, world_.model().VisualModel(), config);
   observer.SetEpisode(0.0, {}, 1);
   std::vector<Eigen::Vector3d> visited;
   sim::Action a = sim::Action::Zero();

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "bench_access.hpp"
+
 namespace axisbench::sim {
 namespace {
 
@@ -24,19 +26,20 @@ TEST(BenchPhysics, PlainLoopReplaysTheHarnessMotionBitForBit) {
 TEST(BenchPhysics, ReplayingOtherTargetsEndsElsewhere) {
   // The comparison in the benchmark can fail: replaying targets recorded from another motion
   // does not reach the harness's end state.
-  World world(BenchScene());
+  World world(BenchScene(), BenchPlacement());
   std::vector<double> targets;
-  world.RecordMotorTargets(&targets);
+  BenchAccess::RecordMotorTargets(world, &targets);
   for (int i = 0; i < 5; ++i) world.Step(BenchAction(i));
-  world.RecordMotorTargets(nullptr);
-  ASSERT_EQ(targets.size(), size_t{5} * world.substeps_per_control() * 2 * world.num_motors());
+  BenchAccess::RecordMotorTargets(world, nullptr);
+  const int motors = BenchAccess::NumMotors(world);
+  ASSERT_EQ(targets.size(), size_t{5} * world.substeps_per_control() * 2 * motors);
   const Eigen::VectorXd q_harness = world.ArmPositions();
   world.Reset();
-  world.ReplayMotorTargets(targets);
+  BenchAccess::ReplayMotorTargets(world, targets);
   EXPECT_EQ(world.ArmPositions(), q_harness);
-  for (size_t i = 0; i < targets.size(); i += 2 * world.num_motors()) targets[i] += 0.01;  // rad
+  for (size_t i = 0; i < targets.size(); i += 2 * motors) targets[i] += 0.01;  // rad
   world.Reset();
-  world.ReplayMotorTargets(targets);
+  BenchAccess::ReplayMotorTargets(world, targets);
   EXPECT_NE(world.ArmPositions(), q_harness);
 }
 

@@ -11,6 +11,7 @@
 #include <iterator>
 
 #include "axisbench/core/error.hpp"
+#include "axisbench/core/resources.hpp"
 #include "axisbench/core/rng.hpp"
 #include "axisbench/sim/motion.hpp"
 
@@ -22,31 +23,48 @@ constexpr double kHoldDrift = 0.001;       // m, over 10 s of holding
 constexpr double kSlipTolerance = 0.005;   // m, object relative to the gripper while held
 constexpr double kLiftTolerance = 0.01;    // m, lift achieved vs commanded
 
-ObjectSpec Cube() {
-  ObjectSpec o;
-  o.name = "cube";
-  o.shape = ObjectShape::kBox;
-  o.size = Eigen::Vector3d::Constant(0.04);
-  o.mass = 0.1;
-  o.xy = Eigen::Vector2d(0.5, 0.05);
+// An object and where the scene puts it.
+struct Placed {
+  ObjectSpec spec;
+  PlanarPose at;
+};
+
+Placed Cube() {
+  Placed o;
+  o.spec.name = "cube";
+  o.spec.shape = ObjectShape::kBox;
+  o.spec.size = Eigen::Vector3d::Constant(0.04);
+  o.spec.mass = 0.1;
+  o.at.xy = Eigen::Vector2d(0.5, 0.05);
   return o;
 }
 
-ObjectSpec Cylinder() {
-  ObjectSpec o;
-  o.name = "can";
-  o.shape = ObjectShape::kCylinder;
-  o.size = Eigen::Vector3d(0.03, 0.03, 0.08);  // 6 cm diameter, 8 cm tall
-  o.mass = 0.15;
-  o.xy = Eigen::Vector2d(0.45, -0.1);
+Placed Cylinder() {
+  Placed o;
+  o.spec.name = "can";
+  o.spec.shape = ObjectShape::kCylinder;
+  o.spec.size = Eigen::Vector3d(0.03, 0.03, 0.08);  // 6 cm diameter, 8 cm tall
+  o.spec.mass = 0.15;
+  o.at.xy = Eigen::Vector2d(0.45, -0.1);
   return o;
 }
 
-WorldSpec SceneWith(std::vector<ObjectSpec> objects) {
+// A world spec and one placement of its things.
+struct Scene {
   WorldSpec spec;
-  spec.objects = std::move(objects);
-  return spec;
+  Placement placement;
+};
+
+Scene SceneWith(std::vector<Placed> objects) {
+  Scene scene;
+  for (const Placed& o : objects) {
+    scene.spec.objects.push_back(o.spec);
+    scene.placement.objects.push_back(o.at);
+  }
+  return scene;
 }
+
+World Make(const Scene& scene) { return World(scene.spec, scene.placement); }
 
 double DistanceToSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                          const Eigen::Vector3d& b) {
@@ -56,7 +74,7 @@ double DistanceToSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
 }
 
 TEST(WorldTest, HomeIsAboveTheTablePointingDown) {
-  World w(SceneWith({}));
+  World w = Make(SceneWith({}));
   const core::Pose X = w.TcpPose();
   constexpr double kHomeTol = 1e-5;  // m: home_q is stored to 1e-9 rad
   EXPECT_NEAR(X.translation().x(), 0.45, kHomeTol);
@@ -67,7 +85,7 @@ TEST(WorldTest, HomeIsAboveTheTablePointingDown) {
 }
 
 TEST(WorldTest, StraightCartesianMoveStaysOnTheLine) {
-  World w(SceneWith({}));
+  World w = Make(SceneWith({}));
   HoldFor(w, 5, -1.0);
   const Eigen::Vector3d a = w.TcpPose().translation();
   const Eigen::Vector3d b = a + Eigen::Vector3d(0.12, 0.16, 0.0);  // 20 cm, diagonal
@@ -86,7 +104,7 @@ TEST(WorldTest, StraightCartesianMoveStaysOnTheLine) {
 }
 
 TEST(WorldTest, HeldPoseDriftsLessThanAMillimetreOverTenSeconds) {
-  World w(SceneWith({}));
+  World w = Make(SceneWith({}));
   HoldFor(w, 5, -1.0);
   const core::Pose X0 = w.TcpPose();
   double worst = 0.0;
@@ -98,8 +116,8 @@ TEST(WorldTest, HeldPoseDriftsLessThanAMillimetreOverTenSeconds) {
   EXPECT_NEAR(w.time(), 10.5, 1e-9);
 }
 
-void ExpectGraspHolds(const ObjectSpec& object) {
-  World w(SceneWith({object}));
+void ExpectGraspHolds(const Placed& object) {
+  World w = Make(SceneWith({object}));
   EXPECT_FALSE(w.Touching(BodyRef::Object(0), BodyRef::Gripper()));
   EXPECT_TRUE(w.Touching(BodyRef::Object(0), BodyRef::Table()));
   const GraspLiftReport r = RunGraspLift(w, 0);
@@ -119,7 +137,7 @@ TEST(WorldTest, CubeGraspHoldsWhileLiftedAndFallsWhenOpened) { ExpectGraspHolds(
 TEST(WorldTest, CylinderGraspHoldsWhileLiftedAndFallsWhenOpened) { ExpectGraspHolds(Cylinder()); }
 
 TEST(WorldTest, ObjectAsleepAfterRestingWakesWhenGrasped) {
-  World w(SceneWith({Cube()}));
+  World w = Make(SceneWith({Cube()}));
   HoldFor(w, 40, -1.0);  // 4 s at rest: past the 2 s sleep delay
   const auto before = w.GetState();
   const GraspLiftReport r = RunGraspLift(w, 0);
@@ -127,13 +145,13 @@ TEST(WorldTest, ObjectAsleepAfterRestingWakesWhenGrasped) {
   // The restored sleeping state continues as the original did (a restore starts from cold
   // contact caches, so agreement is physical, not bitwise).
   constexpr double kColdRestartTolerance = 1e-6;  // m
-  World other(SceneWith({Cube()}));
+  World other = Make(SceneWith({Cube()}));
   other.SetState(before);
   EXPECT_NEAR(RunGraspLift(other, 0).lifted, r.lifted, kColdRestartTolerance);
 }
 
 TEST(WorldTest, OpenGripperDoesNotLift) {
-  World w(SceneWith({Cube()}));
+  World w = Make(SceneWith({Cube()}));
   const Eigen::Vector3d p0 = w.ObjectPose(0).translation();
   MoveTcpTo(w, p0 + Eigen::Vector3d(0, 0, 0.1), -1.0, 0.02, 0.002, 100);
   MoveTcpTo(w, p0, -1.0, 0.01, 0.002, 100);
@@ -154,37 +172,37 @@ std::vector<double> Rollout(World& w, uint64_t seed, int steps) {
   return w.GetState();
 }
 
-WorldSpec DeterminismScene() { return SceneWith({Cube(), Cylinder()}); }
+Scene DeterminismScene() { return SceneWith({Cube(), Cylinder()}); }
 
 TEST(WorldTest, SameActionsGiveBitIdenticalStatesInOneProcess) {
-  World a(DeterminismScene()), b(DeterminismScene());
+  World a = Make(DeterminismScene()), b = Make(DeterminismScene());
   const auto sa = Rollout(a, 3, 40), sb = Rollout(b, 3, 40);
   EXPECT_EQ(sa, sb);
   // Reset makes the next episode independent of the previous one.
   Rollout(a, 99, 25);
   a.Reset();
-  World fresh(DeterminismScene());
+  World fresh = Make(DeterminismScene());
   EXPECT_EQ(Rollout(a, 5, 30), Rollout(fresh, 5, 30));
 }
 
 TEST(WorldTest, RestoredStateReplaysBitForBit) {
-  World w(DeterminismScene());
+  World w = Make(DeterminismScene());
   Rollout(w, 8, 15);
   const auto mid = w.GetState();
   ASSERT_EQ(static_cast<int>(mid.size()), w.state_size());
   w.SetState(mid);
   const auto first = Rollout(w, 9, 20);
-  World other(DeterminismScene());
+  World other = Make(DeterminismScene());
   other.SetState(mid);
   EXPECT_EQ(other.GetState(), mid);
   EXPECT_EQ(Rollout(other, 9, 20), first);
 }
 
 TEST(WorldTest, AFreshWorldAndOneRestoredToItsStateStepIdentically) {
-  World fresh(DeterminismScene());
-  WorldSpec elsewhere = DeterminismScene();
-  elsewhere.objects[0].xy = {0.6, -0.2};
-  World restored(elsewhere);
+  World fresh = Make(DeterminismScene());
+  Scene elsewhere = DeterminismScene();
+  elsewhere.placement.objects[0].xy = {0.6, -0.2};
+  World restored = Make(elsewhere);
   restored.SetState(fresh.GetState());
   ASSERT_EQ(restored.GetState(), fresh.GetState());
   EXPECT_EQ(Rollout(restored, 4, 30), Rollout(fresh, 4, 30));
@@ -195,7 +213,7 @@ TEST(WorldTest, AFreshWorldAndOneRestoredToItsStateStepIdentically) {
 TEST(WorldTest, WriteRolloutState) {
   const char* out = std::getenv("AXB_ROLLOUT_OUT");
   if (out == nullptr) GTEST_SKIP() << "helper for SameActionsGiveBitIdenticalStatesAcrossProcesses";
-  World w(DeterminismScene());
+  World w = Make(DeterminismScene());
   const auto s = Rollout(w, 21, 30);
   std::ofstream(out, std::ios::binary)
       .write(reinterpret_cast<const char*>(s.data()), static_cast<std::streamsize>(s.size() * 8));
@@ -220,7 +238,7 @@ TEST(WorldTest, SameActionsGiveBitIdenticalStatesAcrossProcesses) {
   const auto dir = std::filesystem::temp_directory_path();
   const std::string a = RunRolloutProcess(dir / ("axb_rollout_a_" + std::to_string(getpid())));
   const std::string b = RunRolloutProcess(dir / ("axb_rollout_b_" + std::to_string(getpid())));
-  World w(DeterminismScene());
+  World w = Make(DeterminismScene());
   const auto s = Rollout(w, 21, 30);
   const std::string here(reinterpret_cast<const char*>(s.data()), s.size() * 8);
   ASSERT_FALSE(a.empty());
@@ -231,7 +249,7 @@ TEST(WorldTest, SameActionsGiveBitIdenticalStatesAcrossProcesses) {
 TEST(WorldTest, FingersCloseNoFasterThanTheirSpeedLimit) {
   constexpr double kSpeedLimit = 0.15;  // m/s, the finger joints' URDF velocity
   constexpr double kStepTol = 1e-6;     // m
-  World w(SceneWith({}));
+  World w = Make(SceneWith({}));
   Action close = Action::Zero();
   close[6] = 1.0;
   const double before = w.FingerPositions().x();
@@ -244,16 +262,16 @@ TEST(WorldTest, FingersCloseNoFasterThanTheirSpeedLimit) {
 }
 
 TEST(WorldTest, NonFiniteActionIsRefused) {
-  World w(SceneWith({}));
+  World w = Make(SceneWith({}));
   Action a = Action::Zero();
   a[2] = std::nan("");
   EXPECT_THROW(w.Step(a), Error);
 }
 
 TEST(WorldTest, PerStepDisplacementIsClippedByConfig) {
-  WorldSpec spec = SceneWith({});
-  spec.control.max_translation_per_step = 0.01;
-  World w(spec);
+  Scene scene = SceneWith({});
+  scene.spec.control.max_translation_per_step = 0.01;
+  World w = Make(scene);
   const Eigen::Vector3d p0 = w.TcpTarget().translation();
   Action a = Action::Zero();
   a[0] = 0.05;
@@ -267,22 +285,21 @@ TEST(WorldTest, PerStepDisplacementIsClippedByConfig) {
 namespace axisbench::sim {
 namespace {
 
-WorldSpec CabinetScene(double cube_x) {
-  WorldSpec spec;
+Scene CabinetScene(double cube_x) {
+  Placed cube = Cube();
+  cube.at.xy = {cube_x, 0.2};
+  Scene scene = SceneWith({cube});
   ArticulatedSpec cab;
   cab.name = "cabinet";
   cab.urdf = std::string(AXISBENCH_TEST_DATA_DIR) + "/sim/data/cabinet_test.urdf";
-  cab.xy = {0.7, 0.2};
-  spec.articulated = {cab};
-  ObjectSpec cube = Cube();
-  cube.xy = {cube_x, 0.2};
-  spec.objects = {cube};
-  return spec;
+  scene.spec.articulated = {cab};
+  scene.placement.articulated = {PlanarPose{{0.7, 0.2}, 0.0}};
+  return scene;
 }
 
 TEST(ArticulatedTest, MeshHullSupportsAnObjectAndTheDrawerSlides) {
   constexpr double kRestTolerance = 0.002;  // m: hull margin plus contact penetration
-  World w(CabinetScene(0.7));
+  World w = Make(CabinetScene(0.7));
   // Lift the cube above the cabinet (a 0.2 m tall mesh-collision box) and drop it.
   core::Pose X = w.ObjectPose(0);
   X.translation().z() = 0.3;
@@ -300,18 +317,18 @@ TEST(ArticulatedTest, MeshHullSupportsAnObjectAndTheDrawerSlides) {
 }
 
 TEST(ArticulatedTest, StateIncludesArticulatedJoints) {
-  World w(CabinetScene(0.5));
+  World w = Make(CabinetScene(0.5));
   w.SetArticulatedJointPosition(0, "drawer_joint", 0.05);
   const auto state = w.GetState();
-  World other(CabinetScene(0.5));
+  World other = Make(CabinetScene(0.5));
   other.SetState(state);
   EXPECT_EQ(other.ArticulatedJointPosition(0, "drawer_joint"), 0.05);
   EXPECT_EQ(other.GetState(), state);
 }
 
 TEST(ArticulatedTest, VisualSnapshotCoversEveryShapeOnce) {
-  World w(CabinetScene(0.5));
-  const auto model = w.VisualModel();
+  World w = Make(CabinetScene(0.5));
+  const auto model = w.model().VisualModel();
   const auto frame = w.VisualFrame();
   ASSERT_EQ(model.shapes.size(), frame.X_WS.size());
   int cabinet_shapes = 0;
@@ -320,6 +337,65 @@ TEST(ArticulatedTest, VisualSnapshotCoversEveryShapeOnce) {
   }
   EXPECT_EQ(cabinet_shapes, 2);
   EXPECT_EQ(model.shapes.front().segment_id, kTableSegment);
+}
+
+// Model apart from data: one WorldModel serves many episodes, each its own World.
+TEST(WorldModelTest, EpisodesOfASharedModelStepAsOneOffWorlds) {
+  const Scene scene = DeterminismScene();
+  const auto model = std::make_shared<const WorldModel>(scene.spec);
+  World a(model, scene.placement), b(model, scene.placement);
+  EXPECT_EQ(&a.model(), &b.model());
+  World one_off = Make(scene);
+  const auto s = Rollout(a, 3, 40);
+  EXPECT_EQ(Rollout(b, 3, 40), s);
+  EXPECT_EQ(Rollout(one_off, 3, 40), s);
+}
+
+TEST(WorldModelTest, ResetToAPlacementStepsAsAFreshWorldOfIt) {
+  const Scene scene = DeterminismScene();
+  Scene elsewhere = scene;
+  elsewhere.placement.objects[0].xy = {0.6, -0.2};
+  elsewhere.placement.objects[1].yaw = 0.7;  // rad
+  const auto model = std::make_shared<const WorldModel>(scene.spec);
+  World w(model, scene.placement);
+  Rollout(w, 99, 25);
+  w.Reset(elsewhere.placement);
+  EXPECT_EQ(w.placement().objects[0].xy, elsewhere.placement.objects[0].xy);
+  World fresh = Make(elsewhere);
+  EXPECT_EQ(w.GetState(), fresh.GetState());
+  EXPECT_EQ(Rollout(w, 5, 30), Rollout(fresh, 5, 30));
+}
+
+TEST(WorldModelTest, ThePlacementMustPlaceEveryThing) {
+  const Scene scene = DeterminismScene();
+  const auto model = std::make_shared<const WorldModel>(scene.spec);
+  Placement short_one = scene.placement;
+  short_one.objects.pop_back();
+  EXPECT_THROW(World(model, short_one), InputError);
+  World w(model, scene.placement);
+  EXPECT_THROW(w.Reset(short_one), InputError);
+  Placement extra = scene.placement;
+  extra.articulated.push_back({});
+  EXPECT_THROW(World(model, extra), InputError);
+}
+
+TEST(WorldModelTest, TheUrdfsAreParsedOncePerModel) {
+  const std::filesystem::path robot = core::ResolveResource(WorldSpec().robot_urdf);
+  const std::filesystem::path cabinet =
+      std::string(AXISBENCH_TEST_DATA_DIR) + "/sim/data/cabinet_test.urdf";
+  const Scene scene = CabinetScene(0.5);
+  const int robot_before = UrdfParseCount(robot), cabinet_before = UrdfParseCount(cabinet);
+  const auto model = std::make_shared<const WorldModel>(scene.spec);
+  EXPECT_EQ(UrdfParseCount(robot), robot_before + 1);
+  EXPECT_EQ(UrdfParseCount(cabinet), cabinet_before + 1);
+  for (int episode = 0; episode < 3; ++episode) {
+    World w(model, scene.placement);
+    w.Step(Action::Zero());
+    w.SetState(w.GetState());
+    w.Reset();
+  }
+  EXPECT_EQ(UrdfParseCount(robot), robot_before + 1);
+  EXPECT_EQ(UrdfParseCount(cabinet), cabinet_before + 1);
 }
 
 }  // namespace

@@ -96,7 +96,7 @@ TEST(ExpertGridTest, FullTableGrid) {
         InitialPlacement p = DefaultPlacement(task);
         p.objects[object].xy = Eigen::Vector2d(x, kY0 + kPitch * iy);
         p.objects[object].yaw = 0.0;
-        sim::World world(MakeWorldSpec(task, p));
+        sim::World world(MakeWorldSpec(task), SimPlacement(task, p));
         const bool ok = RunExpertEpisode(task, world, 0, {.record_states = false}).success;
         successes += ok;
         rows += ok ? '#' : '.';
@@ -135,7 +135,7 @@ TEST(ExpertTest, SameSeedSameActionsDifferentSeedDifferentActions) {
   EXPECT_EQ(a.states, b.states);
   // Same placement, different noise.
   const InitialPlacement p = RunSeeded(task, 1, 0).placement;
-  sim::World w(MakeWorldSpec(task, p));
+  sim::World w(MakeWorldSpec(task), SimPlacement(task, p));
   const ExpertEpisode c = RunExpertEpisode(task, w, 12345);
   bool differ = c.actions.size() != a.actions.size();
   for (size_t t = 0; !differ && t < a.actions.size(); ++t) differ = !(a.actions[t] == c.actions[t]);
@@ -201,7 +201,7 @@ TEST(ExpertTest, RecordedStatesReplayExactly) {
   const testing::SeededEpisode r = RunSeeded(task, 9, 0, {.stop_at_success = false});
   const ExpertEpisode& ep = r.episode;
   ASSERT_EQ(ep.states.size(), ep.actions.size());
-  sim::World w(MakeWorldSpec(task, r.placement));
+  sim::World w(MakeWorldSpec(task), SimPlacement(task, r.placement));
   w.SetState(ep.states[0]);
   SuccessTracker tracker(task);
   for (size_t t = 0; t < ep.actions.size(); ++t) {

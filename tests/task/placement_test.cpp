@@ -98,9 +98,9 @@ TEST(PlacementTest, WorldSpecPutsThingsWherePlaced) {
   const TaskSpec task = Shipped("pick_place_bowl");
   core::Rng rng(5);
   const InitialPlacement p = SampleInitialPlacement(task, rng);
-  const sim::WorldSpec spec = MakeWorldSpec(task, p);
+  const sim::WorldSpec spec = MakeWorldSpec(task);
   EXPECT_DOUBLE_EQ(spec.physics.control_hz, task.physics.control_hz);
-  sim::World world(spec);
+  sim::World world(spec, SimPlacement(task, p));
   for (int i = 0; i < world.num_objects(); ++i) {
     const core::Pose X = world.ObjectPose(i);
     EXPECT_NEAR((X.translation().head<2>() - p.objects[i].xy).norm(), 0.0, kPoseTolerance);
@@ -115,7 +115,7 @@ TEST(PlacementTest, ArticulatedObjectsArePlacedToo) {
   core::Rng rng(2);
   const InitialPlacement p = SampleInitialPlacement(task, rng);
   ASSERT_EQ(p.articulated.size(), 1u);
-  sim::World world(MakeWorldSpec(task, p));
+  sim::World world(MakeWorldSpec(task), SimPlacement(task, p));
   const int cabinet = world.ArticulatedIndex("cabinet");
   const core::Pose X_WB = world.ArticulatedLinkPose(cabinet, "body");
   EXPECT_NEAR((X_WB.translation().head<2>() - p.articulated[0].xy).norm(), 0.0, kPoseTolerance);
@@ -126,7 +126,7 @@ TEST(PlacementTest, MismatchedPlacementIsAnInputError) {
   const TaskSpec task = Shipped("pick_place_bowl");
   InitialPlacement p = DefaultPlacement(task);
   p.objects.pop_back();
-  EXPECT_THROW(MakeWorldSpec(task, p), InputError);
+  EXPECT_THROW(SimPlacement(task, p), InputError);
 }
 
 }  // namespace

@@ -17,7 +17,7 @@ constexpr double kAreaTolerance = 1e-12;  // m^2, closed-form disc overlaps
 constexpr double kJointHoldTolerance = 0.01;  // rad a released knob may creep in 1 s
 
 sim::World DefaultWorld(const TaskSpec& task) {
-  return sim::World(MakeWorldSpec(task, DefaultPlacement(task)));
+  return sim::World(MakeWorldSpec(task), SimPlacement(task, DefaultPlacement(task)));
 }
 
 // Pose of object `i` upright at `xy` (yaw 0) with its lowest point at `bottom_z`, tilted by
@@ -316,7 +316,7 @@ TEST_P(ZeroActionTest, ScoresZeroOverAGrid) {
       InitialPlacement p = DefaultPlacement(task);
       Placement& moved = object ? p.objects[0] : p.articulated[0];
       moved.xy = lo + (hi - lo).cwiseProduct(Eigen::Vector2d(ix, iy) / (kGrid - 1));
-      sim::World w(MakeWorldSpec(task, p));
+      sim::World w(MakeWorldSpec(task), SimPlacement(task, p));
       SuccessTracker tracker(task);
       for (int t = 0; t < task.max_steps && !tracker.success(); ++t) {
         w.Step(sim::Action::Zero());

@@ -13,7 +13,7 @@ using testing::Shipped;
 constexpr double kAboveOrBelow = 0.01;  // m, how far past a threshold the tests go
 
 sim::World DefaultWorld(const TaskSpec& task) {
-  return sim::World(MakeWorldSpec(task, DefaultPlacement(task)));
+  return sim::World(MakeWorldSpec(task), SimPlacement(task, DefaultPlacement(task)));
 }
 
 // Pose of object `i` resting upright at `xy` with its bottom at `bottom_z`.

@@ -47,7 +47,7 @@ inline SeededEpisode RunSeeded(const TaskSpec& task, uint64_t seed, uint64_t ind
   core::Rng rng = core::Rng::ForEpisode(seed, index);
   SeededEpisode out;
   out.placement = SampleInitialPlacement(task, rng);
-  sim::World world(MakeWorldSpec(task, out.placement));
+  sim::World world(MakeWorldSpec(task), SimPlacement(task, out.placement));
   out.episode = RunExpertEpisode(task, world, rng.NextU64(), options);
   return out;
 }

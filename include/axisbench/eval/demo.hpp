@@ -8,6 +8,10 @@
 #include <string>
 #include <vector>
 
+namespace axisbench::task {
+struct TaskSpec;
+}
+
 namespace axisbench::eval {
 
 struct DemoOptions {
@@ -33,6 +37,13 @@ struct DemoSummary {
 // Episode i's placement and expert seed derive from (seed, i) only, so the file does not
 // depend on the worker count. The file appears under `out` only when complete.
 DemoSummary GenerateDemos(const DemoOptions& options);
+
+// One worker's share of GenerateDemos, run in this process (GenerateDemos forks the workers
+// that run it): episodes k, k + n, k + 2n, ... of `options` (of `task`, loaded from
+// options.task) into the demo file `path`, a line "index kept success" per episode appended to
+// `log`. The task's world model (URDFs, meshes) is built once, for all of its episodes.
+void RecordDemoPart(const DemoOptions& options, const task::TaskSpec& task, int k, int n,
+                    const std::filesystem::path& path, const std::filesystem::path& log);
 
 struct ReplayResult {
   int steps = 0;

@@ -13,6 +13,7 @@
 
 #include "axisbench/core/camera.hpp"
 #include "axisbench/core/image.hpp"
+#include "axisbench/core/visual.hpp"
 #include "axisbench/cue/cue.hpp"
 #include "axisbench/cue/perturb.hpp"
 #include "axisbench/policy/value.hpp"
@@ -63,8 +64,10 @@ struct Frame {
 
 class Observer {
  public:
-  // A renderer for the task's scene (shapes from `world`, which must be built from `task`).
-  Observer(const task::TaskSpec& task, const sim::World& world, ObservationConfig config = {});
+  // A renderer of `visual`, the task's world model's shapes (sim::WorldModel::VisualModel() of
+  // the model built from `task`); the worlds it then observes must be of that model.
+  Observer(const task::TaskSpec& task, const core::VisualModel& visual,
+           ObservationConfig config = {});
   ~Observer();
 
   // Per episode: the front camera's azimuth offset from the task's (degrees) and the
@@ -89,6 +92,7 @@ class Observer {
   const std::vector<cue::CueSpec>& cues() const { return cues_; }  // the cues computed
   int CueIndex(const std::string& name) const;  // index into cues(), -1 if absent
   core::Camera FrontCamera() const;  // the true front camera of this episode
+  const render::Renderer& renderer() const;  // what it renders with (its EGL device, triangles)
 
  private:
   const task::TaskSpec* task_;

@@ -16,7 +16,7 @@ struct PhysicsBenchResult {
   double control_steps_per_s = 0.0;  // median over repeats, through World::Step (the harness)
   double physics_steps_per_s = 0.0;  // control_steps_per_s * substeps per control step
   double realtime_factor = 0.0;      // simulated seconds per wall-clock second
-  // The same motion as a plain Bullet loop in the same world (World::ReplayMotorTargets: the
+  // The same motion as a plain Bullet loop in the same world (BenchAccess::ReplayMotorTargets: the
   // recorded motor targets set, stepSimulation, nothing else), median over the same repeats.
   double plain_control_steps_per_s = 0.0;
   double harness_over_plain = 0.0;  // control_steps_per_s / plain_control_steps_per_s
@@ -28,8 +28,9 @@ struct PhysicsBenchResult {
   PhysicsBenchOptions options;
 };
 
-// The benchmark scene: robot, table, a cube, a cylinder and a bowl.
+// The benchmark scene: robot, table, a cube, a cylinder and a bowl; and where they stand.
 WorldSpec BenchScene(const PhysicsConfig& physics = {});
+Placement BenchPlacement();
 
 // Action `step` of the benchmark motion: a 6 cm TCP circle every 40 control steps, descending
 // and rising on alternate laps, the gripper closing and opening every 20 steps.

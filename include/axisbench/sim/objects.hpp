@@ -46,11 +46,17 @@ struct ObjectSpec {
   Eigen::Vector4f rgba = Eigen::Vector4f(0.8f, 0.3f, 0.2f, 1.0f);
   bool fixed = false;              // static (infinite mass), e.g. a target plate
   // Rests on its side (cylinder, pot, lid, moka: round shapes): body z horizontal, along the
-  // world -y axis turned by `yaw`, the axis at size.x() (the radius) above the table.
+  // world -y axis turned by its placement's yaw, the axis at size.x() (the radius) above the
+  // table.
   bool on_side = false;
-  // Initial placement: resting on the table top at (x, y) with yaw about +z (rad).
-  Eigen::Vector2d xy = Eigen::Vector2d(0.5, 0.0);
-  double yaw = 0.0;
+  // Where it stands is not part of the spec: each episode places it (PlanarPose, Placement).
+};
+
+// Where one episode puts a thing on the table top: its body frame's world (x, y) and its yaw
+// about +z. The height follows from the thing (resting on the table, or a fixed offset).
+struct PlanarPose {
+  Eigen::Vector2d xy = Eigen::Vector2d::Zero();  // m, world frame
+  double yaw = 0.0;                              // rad about +z
 };
 
 // One convex primitive of an object, in the object's body frame (origin at its centre of mass).
@@ -73,9 +79,9 @@ struct ObjectGeometry {
 // non-positive sizes or masses.
 ObjectGeometry BuildObjectGeometry(const ObjectSpec& spec);
 
-// World pose of the object's body frame when resting on a table top at height `table_top_z`
-// (upright, or on its side with `on_side`).
+// World pose of the object's body frame when resting at `pose` on a table top at height
+// `table_top_z` (upright, or on its side with `on_side`).
 core::Pose RestingPose(const ObjectSpec& spec, const ObjectGeometry& geometry,
-                       double table_top_z);
+                       const PlanarPose& pose, double table_top_z);
 
 }  // namespace axisbench::sim

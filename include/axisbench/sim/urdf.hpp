@@ -86,6 +86,11 @@ struct RobotModel {
 // a non-positive mass on a movable link, or a mimic of an unknown joint.
 RobotModel LoadUrdf(const std::filesystem::path& path);
 
+// How many times this process has loaded the URDF file at `path` with LoadUrdf (paths compared
+// after lexical normalisation). For tests that check a model is parsed once per worker
+// (WorldModel), not once per episode.
+int UrdfParseCount(const std::filesystem::path& path);
+
 // Same, from a string; `source` names it in errors and `base_dir` resolves mesh paths.
 RobotModel ParseUrdf(const std::string& xml, const std::string& source,
                      const std::filesystem::path& base_dir);

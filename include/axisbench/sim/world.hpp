@@ -1,7 +1,11 @@
 #pragma once
 // The simulated scene: a UR5e + gripper on a table with task objects, in Bullet (hidden
-// behind this interface), with Cartesian delta control as DESIGN.md specifies. One World is one
-// episode's mutable data; the robot model and specs it was built from are immutable.
+// behind this interface), with Cartesian delta control as DESIGN.md specifies. Model apart
+// from data, as MuJoCo splits mjModel from mjData: a WorldModel is what is loaded once (the
+// robot's URDF, its meshes and kinematics, the table, the object kinds and the articulated
+// objects' URDFs), immutable and shared (shared_ptr<const WorldModel>) by every episode of a
+// process; a World is one episode's data (the Bullet dynamics world, its bodies and the
+// controller), built from a model and a Placement of its things.
 
 #include <filesystem>
 #include <memory>
@@ -55,17 +59,17 @@ struct ControlConfig {
   IkOptions ik;                            // per control step (seeded by the last target)
 };
 
-// A fixed-base URDF multibody standing on the table (a cabinet with a drawer, say).
+// A fixed-base URDF multibody standing on the table (a cabinet with a drawer, say). Its base
+// frame's xy and yaw on the table are the episode's (Placement::articulated).
 struct ArticulatedSpec {
   std::string name;
   std::filesystem::path urdf;  // resolved by ResolveResource; meshes collide as convex hulls
-  Eigen::Vector2d xy = Eigen::Vector2d(0.6, 0.0);  // base frame origin on the table top
-  double yaw = 0.0;            // rad about +z
   double z = 0.0;              // base frame height above the table top, m
   double friction = 0.8;       // contact friction of its links
   double joint_friction = 1.0;  // Coulomb friction on every movable joint, N or N m
 };
 
+// What a WorldModel is built from: no per-episode poses (those are a Placement's).
 struct WorldSpec {
   std::filesystem::path robot_urdf = "robots/ur5e_rg2.urdf";  // resolved by ResolveResource
   PhysicsConfig physics;
@@ -73,6 +77,13 @@ struct WorldSpec {
   TableSpec table;
   std::vector<ObjectSpec> objects;
   std::vector<ArticulatedSpec> articulated;
+};
+
+// One episode's initial placement of a world's things on the table top: objects rest there
+// (RestingPose), articulated bases stand there at their spec's height.
+struct Placement {
+  std::vector<PlanarPose> objects;      // one per WorldSpec::objects, same order
+  std::vector<PlanarPose> articulated;  // one per WorldSpec::articulated, same order
 };
 
 // [dx, dy, dz, droll, dpitch, dyaw, gripper]: TCP displacement (m) and rotation increment
@@ -91,20 +102,67 @@ struct BodyRef {
   static BodyRef Articulated(int i) { return {Kind::kArticulated, i}; }  // any of its links
 };
 
-// Segmentation ids used in VisualModel(): 1 table, 2 robot, 3 + i object i, then one per
-// articulated object (3 + num_objects + i).
+// Segmentation ids used in WorldModel::VisualModel(): 1 table, 2 robot, 3 + i object i, then one
+// per articulated object (3 + num_objects + i).
 inline constexpr int kTableSegment = 1;
 inline constexpr int kRobotSegment = 2;
 inline constexpr int kFirstObjectSegment = 3;
 
+// The immutable part of a world: built once per process (a worker) and shared by its
+// episodes. Building it parses the robot's URDF and each articulated object's URDF, loads their
+// collision meshes, sets up the arm's kinematics and each object's geometry; nothing of that is
+// repeated per episode.
+class WorldModel {
+ public:
+  // Throws InputError for bad specs (rates, home_q, unknown links or joints, duplicate object
+  // names, a bad URDF or mesh).
+  explicit WorldModel(WorldSpec spec);
+  ~WorldModel();
+  WorldModel(const WorldModel&) = delete;
+  WorldModel& operator=(const WorldModel&) = delete;
+
+  const WorldSpec& spec() const;
+  const RobotModel& robot_model() const;
+  const ArmKinematics& arm() const;  // base -> tcp chain, for FK/IK
+  double control_period() const;     // s
+  int substeps_per_control() const;
+
+  int num_objects() const;
+  int ObjectIndex(const std::string& name) const;  // throws InputError if unknown
+  const ObjectGeometry& object_geometry(int i) const;
+  int num_articulated() const;
+  int ArticulatedIndex(const std::string& name) const;  // throws InputError if unknown
+  const RobotModel& articulated_model(int i) const;
+
+  int state_size() const;  // of World::GetState
+
+  // The visual model the renderer draws (shapes, colours, segment ids; World::VisualFrame
+  // gives their poses, in the same order).
+  core::VisualModel VisualModel() const;
+
+ private:
+  friend class World;
+  struct Impl;
+  std::unique_ptr<const Impl> impl_;
+};
+
 class World {
  public:
-  // Loads the robot and builds the scene in its reset state. Throws InputError for bad specs.
-  explicit World(WorldSpec spec);
+  // An episode of `model` with its things where `placement` puts them, in its reset state.
+  // Throws InputError if the placement's counts differ from the model's objects and
+  // articulated objects.
+  World(std::shared_ptr<const WorldModel> model, Placement placement);
+  // A one-off world with a model of its own (a test, `axisbench info`); the episodes of a
+  // process share one WorldModel instead.
+  explicit World(WorldSpec spec, Placement placement = {});
   ~World();
   World(World&&) noexcept;
   World& operator=(World&&) noexcept;
 
+  const WorldModel& model() const;
+  const std::shared_ptr<const WorldModel>& shared_model() const;
+  const Placement& placement() const;  // of the last Reset
+  // The model's, for convenience.
   const WorldSpec& spec() const;
   const RobotModel& robot_model() const;
   const ArmKinematics& arm() const;  // base -> tcp chain, for FK/IK
@@ -113,9 +171,11 @@ class World {
   int substeps_per_control() const;
 
   // A fresh physics world: robot at home with zero velocity and open gripper, objects resting
-  // at their spec placements, time 0. Nothing of earlier episodes survives (contact caches,
-  // warm starts included), so each episode is independent of those before it.
+  // where the placement puts them, time 0. Nothing of earlier episodes survives (contact
+  // caches, warm starts included), so each episode is independent of those before it: a
+  // world reset to a placement steps bit for bit as a new World of that placement.
   void Reset();
+  void Reset(Placement placement);  // to a new placement (same checks as the constructor)
 
   // One control period: the action moves the TCP target, IK turns it into joint targets that
   // the motors track over substeps_per_control() physics steps. Throws Error for a
@@ -156,28 +216,17 @@ class World {
   bool Touching(BodyRef a, BodyRef b, double distance = 1e-3) const;
 
   // Full simulator state: time, joint positions and velocities, controller targets, object
-  // poses and velocities. SetState rebuilds the physics world (as Reset) and then applies it,
-  // so a state restored at the start of an episode replays bit for bit.
+  // poses and velocities (articulated bases are placement()'s). SetState rebuilds the physics
+  // world (as Reset) and applies it, so a state restored at an episode's start replays exactly.
   std::vector<double> GetState() const;
   void SetState(std::span<const double> state);
   int state_size() const;
 
-  // Visual snapshot for the renderer.
-  core::VisualModel VisualModel() const;
+  // World poses of the shapes of model().VisualModel(), in its order, for the renderer.
   core::VisualFrame VisualFrame() const;
 
-  // Benchmark support (`bench physics`, BenchPhysics). With `log` non-null, every physics
-  // substep that Step() runs first appends the position and velocity target of each joint
-  // motor (arm, then fingers: 2 * num_motors() values) to *log; null stops recording.
-  // ReplayMotorTargets(log) then steps this Bullet world with those targets and nothing else
-  // of the harness (no IK, no clamping, no interpolation): the plain Bullet loop the harness is
-  // measured against. From the same start it reaches the same joint positions and velocities and
-  // object poses bit for bit (the controller's own state, q targets and TCP target, stays put).
-  void RecordMotorTargets(std::vector<double>* log);
-  void ReplayMotorTargets(std::span<const double> log);
-  int num_motors() const;
-
  private:
+  friend struct BenchAccess;  // src/sim/bench_access.hpp: `bench physics` only
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -1,6 +1,6 @@
 #pragma once
-// Initial placements of a task's objects (one episode's draw from the training distribution)
-// and the world spec they make.
+// Initial placements of a task's objects (one episode's draw from the training distribution),
+// the task's world spec and the sim placement a draw makes.
 
 #include <Eigen/Core>
 #include <vector>
@@ -51,8 +51,12 @@ struct ContainerInterior {
 // Whether `object` has an inner volume (basket, pot, bowl); fills `out` if so.
 bool Interior(const sim::ObjectSpec& object, ContainerInterior* out);
 
-// The world of the task with things where `placement` puts them. Throws InputError if the
+// The spec of the task's world model: robot, table, objects and articulated objects, no
+// per-episode poses (those are SimPlacement's).
+sim::WorldSpec MakeWorldSpec(const TaskSpec& task);
+
+// Where `placement` puts the task's things, as the world takes it. Throws InputError if the
 // placement does not match the task (wrong counts).
-sim::WorldSpec MakeWorldSpec(const TaskSpec& task, const InitialPlacement& placement);
+sim::Placement SimPlacement(const TaskSpec& task, const InitialPlacement& placement);
 
 }  // namespace axisbench::task
