@@ -1,70 +1,59 @@
 #include "axisbench/eval/bench_render.hpp"
 
-#include "axisbench/core/camera.hpp"
-#include <algorithm>
+#include <memory>
 
-#include "axisbench/cue/cue.hpp"
+#include "axisbench/core/error.hpp"
 #include "axisbench/eval/observer.hpp"
+#include "axisbench/render/renderer.hpp"
 #include "axisbench/sim/bench_physics.hpp"
+#include "axisbench/task/task_spec.hpp"
 
 namespace axisbench::eval {
+namespace {
+
+// The benchmark scene's cameras as a task states them, so that the real Observer renders them.
+task::TaskSpec BenchTask(const ObservationBenchOptions& o) {
+  task::TaskSpec task;
+  task.name = "bench";
+  task.cameras.front.target = {0.5, 0.0, 0.05};
+  task.cameras.front.distance = 1.2;
+  task.cameras.front.azimuth_deg = 0.0;
+  task.cameras.front.elevation_deg = 35.0;
+  task.cameras.front.intrinsics = {
+      .fov_deg = o.front_fovy_deg, .width = o.width, .height = o.height};
+  task.cameras.wrist.link = "wrist_camera";
+  task.cameras.wrist.intrinsics = {
+      .fov_deg = o.wrist_fovy_deg, .width = o.width, .height = o.height};
+  return task;
+}
+
+}  // namespace
 
 ObservationBenchResult BenchObservations(const ObservationBenchOptions& options) {
-  sim::World world(sim::BenchScene(), sim::BenchPlacement());
-  core::Camera front;
-  front.intrinsics =
-      core::Intrinsics::FromVerticalFov(options.front_fovy_deg, options.width, options.height);
-  front.X_WC = core::OrbitCamera({0.5, 0.0, 0.05}, 1.2, 0.0, 35.0);
-  core::Camera wrist;
-  wrist.intrinsics =
-      core::Intrinsics::FromVerticalFov(options.wrist_fovy_deg, options.width, options.height);
-
-  std::vector<render::BenchObservation> stream;
-  std::vector<core::Pose> tcp;  // per observation of the stream
-  std::vector<double> opening;
-  std::vector<std::vector<Eigen::Vector3d>> history;  // the TCP's recent positions
-  int history_length = 1;
-  bool depth = false;
-  for (const auto& c : options.cues) {
-    history_length = std::max(history_length, c.history());
-    depth = depth || c.needs_depth();
-  }
-  std::vector<Eigen::Vector3d> recent;
-  for (int i = 0; i < options.frames; ++i) {
-    world.Step(sim::BenchAction(i));
-    wrist.X_WC = world.LinkPose("wrist_camera");
-    stream.push_back({world.VisualFrame(), {front, wrist}, world.TcpPose().translation()});
-    tcp.push_back(world.TcpPose());
-    opening.push_back(GripperOpening(world));
-    recent.push_back(world.TcpPose().translation());
-    if (static_cast<int>(recent.size()) > history_length) recent.erase(recent.begin());
-    history.push_back(recent);
-  }
-  const core::VisualModel model = world.model().VisualModel();
-  render::Renderer renderer(model);
-  std::vector<std::vector<cue::CueOutput>> outputs(2, std::vector<cue::CueOutput>(options.cues.size()));
-  auto compute_cues = [&](const render::BenchObservation& obs,
-                          std::span<const render::RenderOutput> views) {
-    const size_t k = static_cast<size_t>(&obs - stream.data());
-    for (size_t v = 0; v < obs.cameras.size(); ++v) {
-      cue::CueInputs in;
-      in.camera = obs.cameras[v];
-      in.X_W_tcp = tcp[k];
-      in.gripper_opening = opening[k];
-      in.rgb = &views[v].rgb;
-      in.depth = views[v].depth;
-      in.tcp_history = history[k];
-      for (size_t c = 0; c < options.cues.size(); ++c) {
-        cue::ComputeCue(options.cues[c], in, &outputs[v][c]);
-      }
+  if (options.frames <= 0) throw InputError("render benchmark: frames must be positive");
+  const auto model = std::make_shared<const sim::WorldModel>(sim::BenchScene());
+  const task::TaskSpec task = BenchTask(options);
+  ObservationConfig config;
+  config.cue_list = options.cues;
+  Observer observer(task, model->VisualModel(), config);
+  sim::World world(model, sim::BenchPlacement());
+  // The stream: the first `frames` states of the benchmark motion, cycled; each cycle starts
+  // from the reset state with an empty TCP history. Stepping is not timed.
+  const size_t frames = static_cast<size_t>(options.frames);
+  const auto prepare = [&](size_t k) {
+    if (k % frames == 0) {
+      world.Reset();
+      observer.SetEpisode(0.0, {}, 0);
     }
+    world.Step(sim::BenchAction(static_cast<int>(k % frames)));
   };
-  render::RenderBenchOptions timing = options.timing;
-  timing.depth = depth;
+  const auto observe = [&](size_t) { observer.Observe(world); };
+  constexpr int kViews = 2;  // front and wrist
   ObservationBenchResult result;
-  result.render = render::BenchRenderViews(renderer, stream, timing, compute_cues);
-  result.device = renderer.context().description();
-  result.shapes = static_cast<int>(model.shapes.size());
+  result.render = render::TimeObservations(kViews, observe, prepare, options.timing);
+  result.render.triangles = observer.renderer().num_triangles();
+  result.device = observer.renderer().context().description();
+  result.shapes = static_cast<int>(model->VisualModel().shapes.size());
   return result;
 }
 

@@ -56,13 +56,46 @@ class SceneBuilder {
 
 }  // namespace
 
+RenderBenchResult TimeObservations(int views, const std::function<void(size_t k)>& observe,
+                                   const std::function<void(size_t k)>& prepare,
+                                   const RenderBenchOptions& options) {
+  if (views <= 0 || options.observations <= 0 || options.repeats <= 0 ||
+      options.warmup_observations < 0) {
+    throw InputError("render benchmark: views, observations and repeats must be positive");
+  }
+  size_t k = 0;
+  for (int i = 0; i < options.warmup_observations; ++i, ++k) {
+    if (prepare) prepare(k);
+    observe(k);
+  }
+  RenderBenchResult result;
+  for (int r = 0; r < options.repeats; ++r) {
+    std::chrono::steady_clock::duration elapsed{0};
+    for (int i = 0; i < options.observations; ++i, ++k) {
+      if (prepare) prepare(k);
+      const auto start = std::chrono::steady_clock::now();
+      observe(k);
+      elapsed += std::chrono::steady_clock::now() - start;
+    }
+    result.repeat_observations_per_s.push_back(
+        options.observations / std::chrono::duration<double>(elapsed).count());
+  }
+  std::vector<double> sorted = result.repeat_observations_per_s;
+  std::sort(sorted.begin(), sorted.end());
+  const size_t m = sorted.size() / 2;
+  result.observations_per_s =
+      sorted.size() % 2 == 1 ? sorted[m] : 0.5 * (sorted[m - 1] + sorted[m]);
+  result.renders_per_s = result.observations_per_s * static_cast<double>(views);
+  result.ms_per_observation = 1000.0 / result.observations_per_s;
+  result.views = views;
+  result.observations = options.observations;
+  return result;
+}
+
 RenderBenchResult BenchRenderViews(Renderer& renderer, std::span<const BenchObservation> stream,
                                    const RenderBenchOptions& options,
                                    const ObservationCallback& per_observation) {
   if (stream.empty()) throw InputError("render benchmark: the observation stream is empty");
-  if (options.observations <= 0 || options.repeats <= 0 || options.warmup_observations < 0) {
-    throw InputError("render benchmark: observations and repeats must be positive");
-  }
   const size_t views = stream.front().cameras.size();
   for (const BenchObservation& o : stream) {
     if (o.cameras.size() != views || views == 0) {
@@ -73,31 +106,12 @@ RenderBenchResult BenchRenderViews(Renderer& renderer, std::span<const BenchObse
   }
   std::vector<RenderOutput> outs(views);
   const RenderRequest request{.depth = options.depth};
-  size_t next = 0;
-  auto one = [&]() {
-    const BenchObservation& o = stream[next];
-    next = (next + 1) % stream.size();
+  const auto observe = [&](size_t k) {
+    const BenchObservation& o = stream[k % stream.size()];
     renderer.RenderViews(o.frame, o.cameras, request, outs);
     if (per_observation) per_observation(o, outs);
   };
-  for (int i = 0; i < options.warmup_observations; ++i) one();
-
-  RenderBenchResult result;
-  for (int r = 0; r < options.repeats; ++r) {
-    const auto start = std::chrono::steady_clock::now();
-    for (int i = 0; i < options.observations; ++i) one();
-    const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start;
-    result.repeat_observations_per_s.push_back(options.observations / elapsed.count());
-  }
-  std::vector<double> sorted = result.repeat_observations_per_s;
-  std::sort(sorted.begin(), sorted.end());
-  const size_t m = sorted.size() / 2;
-  result.observations_per_s =
-      sorted.size() % 2 == 1 ? sorted[m] : 0.5 * (sorted[m - 1] + sorted[m]);
-  result.renders_per_s = result.observations_per_s * static_cast<double>(views);
-  result.ms_per_observation = 1000.0 / result.observations_per_s;
-  result.views = static_cast<int>(views);
-  result.observations = options.observations;
+  RenderBenchResult result = TimeObservations(static_cast<int>(views), observe, {}, options);
   result.triangles = renderer.num_triangles();
   return result;
 }

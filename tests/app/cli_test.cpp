@@ -81,6 +81,24 @@ TEST(CliTest, BenchPhysicsJsonHasTheNamedFigure) {
   EXPECT_NE(r.out.find("\"plain_matches_harness\":true"), std::string::npos) << r.out;
 }
 
+TEST(CliTest, BenchRenderJsonHasTheNamedFigureAndSettings) {
+  const auto r = RunProcess({AXISBENCH_BINARY, "bench", "render", "--json", "--size", "32",
+                             "--observations", "3", "--repeats", "1"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("benchmark"), "render");
+  for (const char* key : {"observations_per_s", "renders_per_s", "ms_per_observation"}) {
+    EXPECT_GT(j.at(key).get<double>(), 0.0) << key;
+  }
+  const auto& settings = j.at("settings");
+  EXPECT_EQ(settings.at("width"), 32);
+  EXPECT_EQ(settings.at("views"), 2);
+  EXPECT_EQ(settings.at("cues"), "axis_cue");
+  EXPECT_EQ(settings.at("observations"), 3);
+  EXPECT_GT(settings.at("shapes").get<int>(), 0);
+  EXPECT_GT(settings.at("triangles").get<int>(), 0);
+}
+
 TEST(CliTest, BenchPolicyJsonHasServerAndNullPolicyRowsForOneAndTwoWorkers) {
   const auto r = RunProcess({AXISBENCH_BINARY, "bench", "policy", "--json", "--repeats", "2",
                              "--loop-episodes", "2", "--loop-steps", "3"});

@@ -14,7 +14,7 @@ struct ObservationBenchOptions {
   int frames = 64;                // distinct simulated frames, cycled
   double front_fovy_deg = 45.0;
   double wrist_fovy_deg = 70.0;
-  render::RenderBenchOptions timing;
+  render::RenderBenchOptions timing;  // warm-up, observations per repeat, repeats
   std::vector<cue::CueSpec> cues = cue::DefaultCues();  // computed per view per observation
 };
 
@@ -24,9 +24,10 @@ struct ObservationBenchResult {
   int shapes = 0;
 };
 
-// Steps sim::BenchScene through the benchmark motion to record `frames` frames (not timed),
-// then times rendering both views (and their depth if a cue needs it) and computing every cue
-// of both views per observation.
+// Times the real Observer (Observer::Observe: both views rendered, their depth too if a cue
+// needs it, and every cue of both views) on sim::BenchScene stepped through the benchmark
+// motion, its first `frames` states cycled; the stepping is not timed. Throws InputError if
+// frames or a timing option is not positive (timing.depth is unused: the cues decide).
 ObservationBenchResult BenchObservations(const ObservationBenchOptions& options = {});
 
 }  // namespace axisbench::eval

@@ -38,11 +38,22 @@ struct RenderBenchResult {
   size_t triangles = 0;  // of the model
 };
 
+// Times an observation loop, the one every render benchmark shares: warmup_observations calls
+// of observe(k), then `repeats` timed runs of `observations` calls, k counting every call from
+// 0 (callers cycle their stream by it). prepare(k), if set, runs before observe(k) outside the
+// timing (stepping a simulation, say). Fills the rates, repeat_observations_per_s, `views` and
+// `observations`; triangles are the caller's. Throws InputError if `views` or an option is not
+// positive (warm-up may be 0).
+RenderBenchResult TimeObservations(int views, const std::function<void(size_t k)>& observe,
+                                   const std::function<void(size_t k)>& prepare,
+                                   const RenderBenchOptions& options);
+
 // Called after each observation's views are read back, inside the timed loop.
 using ObservationCallback =
     std::function<void(const BenchObservation& observation, std::span<const RenderOutput> views)>;
 
-// Renders `stream` (cycled) with `renderer`, RGB (and depth if asked), through RenderViews. Throws InputError
+// Renders `stream` (cycled) with `renderer`, RGB (and depth if asked), through RenderViews,
+// timed by TimeObservations. Throws InputError
 // if the stream is empty, its observations have differing numbers of cameras, or an option is
 // not positive (warm-up may be 0).
 RenderBenchResult BenchRenderViews(Renderer& renderer, std::span<const BenchObservation> stream,
