@@ -24,10 +24,7 @@ constexpr double kMaxRotationStep = 0.4;
 // rad; an orientation counts as reached within this (plus the rotation noise's sigmas).
 constexpr double kRotationTolerance = 0.01;
 
-bool IsPlaceLike(SuccessSpec::Type t) {
-  return t == SuccessSpec::Type::kPlace || t == SuccessSpec::Type::kInside ||
-         t == SuccessSpec::Type::kCover;
-}
+bool IsPlaceLike(const ExpertRole& r) { return r.plan == ExpertPlan::kPickAndPlace; }
 
 // Angle (rad) of the rotation between two orientations.
 double AngleBetween(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
@@ -58,8 +55,8 @@ struct PlaceTarget {
 };
 
 PlaceTarget PlaceTargetOf(const TaskSpec& task, const sim::World& world,
-                          const std::vector<const SuccessSpec*>& stages, int stage) {
-  const SuccessSpec& s = *stages[stage];
+                          const std::vector<ExpertRole>& stages, int stage) {
+  const ExpertRole& s = stages[stage];
   if (task.ArticulatedIndex(s.target) >= 0) {  // a link of an articulated object
     const Eigen::Vector3d p =
         world.ArticulatedLinkPose(world.ArticulatedIndex(s.target), s.target_link).translation();
@@ -71,11 +68,11 @@ PlaceTarget PlaceTargetOf(const TaskSpec& task, const sim::World& world,
   const double bottom = X_WT.translation().z() - world.object_geometry(t).com_height;
   PlaceTarget out{X_WT.translation(), bottom + ObjectHeight(target), bottom + ObjectHeight(target)};
   ContainerInterior c;
-  if (s.type == SuccessSpec::Type::kInside && Interior(target, &c)) {
-    // Equal slots along the container's longer side, one per inside stage into it.
+  if (s.into_container && Interior(target, &c)) {
+    // Equal slots along the container's longer side, one per stage into it.
     int n = 0, rank = 0;
     for (int k = 0; k < static_cast<int>(stages.size()); ++k) {
-      if (stages[k]->type == SuccessSpec::Type::kInside && stages[k]->target == s.target) {
+      if (stages[k].into_container && stages[k].target == s.target) {
         rank += k < stage;
         ++n;
       }
@@ -125,25 +122,23 @@ const char* Expert::PhaseName(Phase phase) {
 }
 
 Expert::Expert(const TaskSpec& task, uint64_t seed) : task_(&task), rng_(seed) {
-  if (task.success.type == SuccessSpec::Type::kAll) {
-    for (const SuccessSpec& m : task.success.all) stages_.push_back(&m);
-  } else {
-    stages_.push_back(&task.success);
-  }
-  for (size_t k = 0; k < stages_.size(); ++k) {
-    const SuccessSpec::Type t = stages_[k]->type;
-    if (t == SuccessSpec::Type::kAll) {
+  const std::vector<const SuccessSpec*> stages = ExpertStages(task.success);
+  for (const SuccessSpec* stage : stages) roles_.push_back(ExpertRoleOf(*stage, task));
+  for (size_t k = 0; k < roles_.size(); ++k) {
+    const ExpertRole& r = roles_[k];
+    if (r.plan == ExpertPlan::kStages) {
       throw InputError(task.source.string() +
-                       ": success: the scripted expert has no plan for a nested `all`");
+                       ": success: the scripted expert has no plan for a nested `" +
+                       stages[k]->type + "`");
     }
-    if (t == SuccessSpec::Type::kUpright &&
-        task.objects[task.ObjectIndex(stages_[k]->object)].spec.shape != sim::ObjectShape::kPot) {
-      throw InputError(task.source.string() + ": success: the scripted expert can set upright " +
-                       "only a pot (it tips it up by a handle)");
+    if (r.plan == ExpertPlan::kNone) {
+      throw InputError(task.source.string() + ": success: the scripted expert has no plan for `" +
+                       stages[k]->type + "`");
     }
-    const bool holds = t == SuccessSpec::Type::kContact || t == SuccessSpec::Type::kLift ||
-                       (t == SuccessSpec::Type::kJoint && task.expert.turn_deg == 0.0);
-    if (holds && k + 1 < stages_.size()) {
+    if (!r.refusal.empty()) throw InputError(task.source.string() + ": " + r.refusal);
+    const bool holds = r.plan == ExpertPlan::kGraspAndHold ||
+                       (r.plan == ExpertPlan::kJoint && task.expert.turn_deg == 0.0);
+    if (holds && k + 1 < roles_.size()) {
       throw InputError(task.source.string() + ": success.all[" + std::to_string(k) +
                        "]: the expert ends holding after this predicate; only the last member " +
                        "may be a contact, lift or pulled joint");
@@ -156,14 +151,14 @@ bool Expert::done() const {
 }
 
 core::Pose Expert::GraspFrame(const sim::World& world) const {
-  const SuccessSpec& s = Stage();
-  if (s.type == SuccessSpec::Type::kJoint) {
+  const ExpertRole& s = Role();
+  if (s.plan == ExpertPlan::kJoint) {
     return world.ArticulatedLinkPose(world.ArticulatedIndex(s.articulated),
                                      task_->expert.handle_link);
   }
   const int i = world.ObjectIndex(s.object);
   const core::Pose X_WO = world.ObjectPose(i);
-  if (s.type != SuccessSpec::Type::kUpright) return X_WO;
+  if (s.plan != ExpertPlan::kTipUpright) return X_WO;
   // A pot's handle: the one nearer the robot base, grasped 85 % of the way out; y along the
   // pot's axis (levelled), so the fingers close across the handle's thickness.
   const sim::ObjectSpec& pot = world.spec().objects[i];
@@ -190,18 +185,18 @@ Eigen::Vector3d Expert::GraspPoint(const sim::World& world) const {
 }
 
 Expert::Phase Expert::NextAfter(Phase phase) const {
-  const SuccessSpec::Type type = Stage().type;
-  const bool turn = type == SuccessSpec::Type::kJoint && task_->expert.turn_deg != 0.0;
+  const ExpertPlan plan = Role().plan;
+  const bool turn = plan == ExpertPlan::kJoint && task_->expert.turn_deg != 0.0;
   switch (phase) {
     case Phase::kApproach:
       return Phase::kDescend;
     case Phase::kDescend:
       return Phase::kClose;
     case Phase::kClose:
-      if (type == SuccessSpec::Type::kJoint) return turn ? Phase::kTurn : Phase::kPull;
-      return type == SuccessSpec::Type::kUpright ? Phase::kTurn : Phase::kLift;
+      if (plan == ExpertPlan::kJoint) return turn ? Phase::kTurn : Phase::kPull;
+      return plan == ExpertPlan::kTipUpright ? Phase::kTurn : Phase::kLift;
     case Phase::kLift:
-      return IsPlaceLike(type) ? Phase::kCarry : Phase::kHold;
+      return IsPlaceLike(Role()) ? Phase::kCarry : Phase::kHold;
     case Phase::kCarry:
       return Phase::kLower;
     case Phase::kLower:
@@ -209,7 +204,7 @@ Expert::Phase Expert::NextAfter(Phase phase) const {
     case Phase::kRelease:
       return Phase::kRetreat;
     case Phase::kRetreat:
-      return stage_ + 1 < static_cast<int>(stages_.size()) ? Phase::kApproach : Phase::kFinished;
+      return stage_ + 1 < static_cast<int>(roles_.size()) ? Phase::kApproach : Phase::kFinished;
     case Phase::kPull:
       return Phase::kHold;
     case Phase::kTurn:
@@ -237,7 +232,7 @@ Expert::Goal Expert::CurrentGoal(const sim::World& world) const {
     case Phase::kLift:
       return {p_W_grasp_ + e.lift_height * up, e.max_step, kClosed};
     case Phase::kCarry: {
-      const PlaceTarget target = PlaceTargetOf(*task_, world, stages_, stage_);
+      const PlaceTarget target = PlaceTargetOf(*task_, world, roles_, stage_);
       Eigen::Vector3d p;
       p.head<2>() = target.centre_W.head<2>() + tcp_minus_object_xy_;
       p.z() = target.top + e.carry_height + tcp_above_object_bottom_;
@@ -248,7 +243,7 @@ Expert::Goal Expert::CurrentGoal(const sim::World& world) const {
     case Phase::kRelease:
       return {p_W_place_, e.fine_step, kOpen};
     case Phase::kRetreat:
-      if (Stage().type == SuccessSpec::Type::kUpright) {  // back out along the tool axis
+      if (Role().plan == ExpertPlan::kTipUpright) {  // back out along the tool axis
         return {p_W_place_ - e.retreat_height * R_W_hold_.col(2), e.max_step, kOpen};
       }
       return {p_W_place_ + e.retreat_height * up, e.max_step, kOpen};
@@ -293,7 +288,7 @@ void Expert::Enter(Phase next, const sim::World& world) {
     ++stage_;
     if (task_->expert.align_yaw) AlignYaw(world);
   }
-  const SuccessSpec& s = Stage();
+  const ExpertRole& s = Role();
   switch (next) {
     case Phase::kClose:
       p_W_grasp_ = GraspPoint(world);
@@ -306,7 +301,7 @@ void Expert::Enter(Phase next, const sim::World& world) {
       break;
     }
     case Phase::kLower: {
-      const PlaceTarget target = PlaceTargetOf(*task_, world, stages_, stage_);
+      const PlaceTarget target = PlaceTargetOf(*task_, world, roles_, stage_);
       p_W_place_ = CurrentGoal(world).p_W;  // the carry waypoint above the target
       p_W_place_.z() = target.surface + task_->expert.place_clearance + tcp_above_object_bottom_;
       break;
@@ -323,7 +318,7 @@ void Expert::Enter(Phase next, const sim::World& world) {
       turn_start_W_ = p_W_nominal_;
       R_W_turn_start_ = R_W_hold_;
       turned_ = 0.0;
-      if (s.type == SuccessSpec::Type::kJoint) {
+      if (s.plan == ExpertPlan::kJoint) {
         // About the knob's axis through the TCP.
         const int a = world.ArticulatedIndex(s.articulated);
         const double sign = task_->expert.turn_deg > 0 ? 1.0 : -1.0;
@@ -357,7 +352,7 @@ void Expert::Enter(Phase next, const sim::World& world) {
     }
     case Phase::kRelease:
       // Joint and upright stages release where the turn ended (place-like ones: at the lower).
-      if (!IsPlaceLike(s.type)) p_W_place_ = p_W_nominal_;
+      if (!IsPlaceLike(s)) p_W_place_ = p_W_nominal_;
       break;
     case Phase::kHold:
     case Phase::kFinished:

@@ -82,7 +82,7 @@ TEST(ExpertGridTest, FullTableGrid) {
   const int ny = static_cast<int>(std::lround((kY1 - kY0) / kPitch)) + 1;
   for (std::string name; std::getline(names, name, ',');) {
     const TaskSpec task = Shipped(name);
-    const int object = task.ObjectIndex(task.success.object);
+    const int object = task.ObjectIndex(ExpertRoleOf(task.success, task).object);
     ASSERT_GE(object, 0) << name;
     int successes = 0, inside = 0, inside_successes = 0;
     std::string rows;

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "axisbench/sim/motion.hpp"
+#include "axisbench/task/predicates.hpp"
 #include "axisbench/task/success.hpp"
 #include "task_fixture.hpp"
 
@@ -13,7 +14,7 @@ namespace {
 
 using testing::Shipped;
 
-constexpr double kAreaTolerance = 1e-12;  // m^2, closed-form disc overlaps
+constexpr double kAreaTolerance = 1e-12;      // m^2, closed-form disc overlaps
 constexpr double kJointHoldTolerance = 0.01;  // rad a released knob may creep in 1 s
 
 sim::World DefaultWorld(const TaskSpec& task) {
@@ -44,8 +45,7 @@ TEST(DiscOverlapTest, MatchesClosedForms) {
   EXPECT_NEAR(DiscOverlapArea(r, r, r), r * r * (2 * M_PI / 3 - std::sqrt(3.0) / 2),
               kAreaTolerance);
   // Symmetric in the two radii.
-  EXPECT_NEAR(DiscOverlapArea(0.07, 0.04, 0.06), DiscOverlapArea(0.04, 0.07, 0.06),
-              kAreaTolerance);
+  EXPECT_NEAR(DiscOverlapArea(0.07, 0.04, 0.06), DiscOverlapArea(0.04, 0.07, 0.06), kAreaTolerance);
 }
 
 class CoverTest : public ::testing::Test {
@@ -68,7 +68,7 @@ TEST_F(CoverTest, SeatedCentredLidSucceeds) {
 TEST_F(CoverTest, LidHalfOffThePotFails) {
   // Centre over the rim: about 40 % of the opening covered, flat at rim height...
   w.SetObjectPose(lid, UprightAt(w, lid, pot_xy + Eigen::Vector2d(0, opening), rim));
-  EXPECT_LT(CoveredFraction(w, lid, pot), task.success.min_fraction);
+  EXPECT_LT(CoveredFraction(w, lid, pot), task.success.Params<CoverParams>().min_fraction);
   EXPECT_FALSE(Success(task, w));
   // ... and where physics leaves it from there.
   w.StepPhysics(500);
@@ -79,22 +79,23 @@ TEST_F(CoverTest, CentreDistanceAloneIsNotEnough) {
   // 3 cm off centre covers most of the opening; 6 cm leaves more than 30 % of it open, although
   // the lid's centre is still well inside the opening.
   w.SetObjectPose(lid, UprightAt(w, lid, pot_xy + Eigen::Vector2d(0.03, 0), rim));
-  EXPECT_GE(CoveredFraction(w, lid, pot), task.success.min_fraction);
+  EXPECT_GE(CoveredFraction(w, lid, pot), task.success.Params<CoverParams>().min_fraction);
   EXPECT_TRUE(Success(task, w));
   w.SetObjectPose(lid, UprightAt(w, lid, pot_xy + Eigen::Vector2d(0.06, 0), rim));
   EXPECT_LT(0.06, opening);
-  EXPECT_LT(CoveredFraction(w, lid, pot), task.success.min_fraction);
+  EXPECT_LT(CoveredFraction(w, lid, pot), task.success.Params<CoverParams>().min_fraction);
   EXPECT_FALSE(Success(task, w));
 }
 
 TEST_F(CoverTest, TiltedOrFloatingLidFails) {
-  const double tilt = (task.success.max_tilt_deg + 5) * M_PI / 180;
+  const double tilt = (task.success.Params<CoverParams>().max_tilt_deg + 5) * M_PI / 180;
   w.SetObjectPose(lid, UprightAt(w, lid, pot_xy, rim, tilt));
   EXPECT_FALSE(Success(task, w)) << "tilted";
-  w.SetObjectPose(lid, UprightAt(w, lid, pot_xy, rim + task.success.max_gap + 0.01));
+  w.SetObjectPose(
+      lid, UprightAt(w, lid, pot_xy, rim + task.success.Params<CoverParams>().max_gap + 0.01));
   EXPECT_FALSE(Success(task, w)) << "above the rim, not seated";
-  w.SetObjectPose(lid, UprightAt(w, lid, pot_xy + Eigen::Vector2d(0, 0.25),
-                                 w.spec().table.top_z()));
+  w.SetObjectPose(lid,
+                  UprightAt(w, lid, pot_xy + Eigen::Vector2d(0, 0.25), w.spec().table.top_z()));
   EXPECT_FALSE(Success(task, w)) << "on the table beside the pot";
 }
 
@@ -117,10 +118,7 @@ TEST_F(CoverTest, LidStillInTheGripperFails) {
 // An in-code task: the close_pot pot and the upright predicate.
 TaskSpec UprightTask() {
   TaskSpec task = Shipped("close_pot");
-  task.success = SuccessSpec{};
-  task.success.type = SuccessSpec::Type::kUpright;
-  task.success.object = "pot";
-  task.success.max_tilt_deg = 15.0;
+  task.success = MakeSuccess("upright", UprightParams{.object = "pot", .max_tilt_deg = 15.0});
   return task;
 }
 
@@ -136,12 +134,15 @@ TEST(UprightTest, PotOnItsSideFailsStandingSucceeds) {
   X.translation().z() = w.spec().table.top_z() + r;
   w.SetObjectPose(pot, X);
   w.StepPhysics(250);
-  EXPECT_LT(w.ObjectPose(pot).linear()(2, 2), std::cos(task.success.max_tilt_deg * M_PI / 180));
+  EXPECT_LT(w.ObjectPose(pot).linear()(2, 2),
+            std::cos(task.success.Params<UprightParams>().max_tilt_deg * M_PI / 180));
   EXPECT_FALSE(Success(task, w));
   // Tilted just past the limit.
   X = w.ObjectPose(pot);
-  X.linear() = Eigen::AngleAxisd((task.success.max_tilt_deg + 2) * M_PI / 180,
-                                 Eigen::Vector3d::UnitY()).toRotationMatrix();
+  X.linear() =
+      Eigen::AngleAxisd((task.success.Params<UprightParams>().max_tilt_deg + 2) * M_PI / 180,
+                        Eigen::Vector3d::UnitY())
+          .toRotationMatrix();
   w.SetObjectPose(pot, X);
   EXPECT_FALSE(Success(task, w));
 }
@@ -159,7 +160,8 @@ TEST(UprightTest, PotUprightButInTheGripperFails) {
   sim::MoveTcpTo(w, p_grasp, -0.6, 0.01, 0.002, 100);
   CloseSlowly(w, 8);
   ASSERT_TRUE(w.Touching(sim::BodyRef::Object(pot), sim::BodyRef::Gripper()));
-  EXPECT_GT(w.ObjectPose(pot).linear()(2, 2), std::cos(task.success.max_tilt_deg * M_PI / 180));
+  EXPECT_GT(w.ObjectPose(pot).linear()(2, 2),
+            std::cos(task.success.Params<UprightParams>().max_tilt_deg * M_PI / 180));
   EXPECT_FALSE(Success(task, w)) << "upright but held";
   sim::HoldFor(w, 6, -1.0);
   sim::MoveTcpTo(w, p_grasp + Eigen::Vector3d(0, 0, 0.08), -1.0, 0.02, 0.002, 100);
@@ -187,10 +189,10 @@ class InsideTest : public ::testing::Test {
 TEST_F(InsideTest, BothBoxesInTheBasketSucceedOneIsNotEnough) {
   EXPECT_FALSE(Success(task, w)) << "at their start";
   w.SetObjectPose(cheese, Box(cheese, basket_xy + Eigen::Vector2d(-0.07, 0), floor));
-  EXPECT_TRUE(Success(task.success.all[0], w));
+  EXPECT_TRUE(Success(task.success.Params<AllParams>().all[0], w));
   EXPECT_FALSE(Success(task, w)) << "only the cream cheese inside";
   w.SetObjectPose(butter, Box(butter, basket_xy + Eigen::Vector2d(0.07, 0), floor));
-  EXPECT_TRUE(Success(task.success.all[1], w));
+  EXPECT_TRUE(Success(task.success.Params<AllParams>().all[1], w));
   EXPECT_TRUE(Success(task, w));
 }
 
@@ -198,38 +200,39 @@ TEST_F(InsideTest, BoxOnTheRimFails) {
   w.SetObjectPose(butter, Box(butter, basket_xy + Eigen::Vector2d(0.07, 0), floor));
   // Lying across the basket's +x wall, on the rim.
   const double rim = w.spec().table.top_z() + basket_spec.size.z();
-  w.SetObjectPose(cheese, Box(cheese, basket_xy + Eigen::Vector2d(basket_spec.size.x() / 2 -
-                                                                      sim::kBasketWall / 2, 0),
-                              rim));
-  EXPECT_FALSE(Success(task.success.all[0], w));
+  w.SetObjectPose(
+      cheese,
+      Box(cheese, basket_xy + Eigen::Vector2d(basket_spec.size.x() / 2 - sim::kBasketWall / 2, 0),
+          rim));
+  EXPECT_FALSE(Success(task.success.Params<AllParams>().all[0], w));
   EXPECT_FALSE(Success(task, w));
   w.StepPhysics(500);  // wherever it falls, off the rim it is inside or outside, not on it
-  const bool inside = Success(task.success.all[0], w);
+  const bool inside = Success(task.success.Params<AllParams>().all[0], w);
   const Eigen::Vector3d p = w.ObjectPose(basket).inverse() * w.ObjectPose(cheese).translation();
   EXPECT_EQ(inside, std::abs(p.x()) < basket_spec.size.x() / 2 - sim::kBasketWall &&
                         p.z() < basket_spec.size.z() - w.object_geometry(basket).com_height);
 }
 
 TEST_F(InsideTest, BoxBesideTheBasketOrFallingInFails) {
-  w.SetObjectPose(cheese, Box(cheese, basket_xy + Eigen::Vector2d(0, 0.2),
-                              w.spec().table.top_z()));
-  EXPECT_FALSE(Success(task.success.all[0], w)) << "beside";
+  w.SetObjectPose(cheese, Box(cheese, basket_xy + Eigen::Vector2d(0, 0.2), w.spec().table.top_z()));
+  EXPECT_FALSE(Success(task.success.Params<AllParams>().all[0], w)) << "beside";
   w.SetObjectPose(cheese, Box(cheese, basket_xy, floor + 0.03));
   w.StepPhysics(30);  // 60 ms of free fall, still above the floor
-  EXPECT_GT(w.ObjectLinearVelocity(cheese).norm(), task.success.all[0].max_speed);
-  EXPECT_FALSE(Success(task.success.all[0], w)) << "falling";
+  EXPECT_GT(w.ObjectLinearVelocity(cheese).norm(),
+            task.success.Params<AllParams>().all[0].Params<InsideParams>().max_speed);
+  EXPECT_FALSE(Success(task.success.Params<AllParams>().all[0], w)) << "falling";
 }
 
 class KnobTest : public ::testing::Test {
  protected:
   TaskSpec task = Shipped("turn_on_stove");
   sim::World w = DefaultWorld(task);
-  const std::string& joint = task.success.joint;
+  const std::string& joint = task.success.Params<JointParams>().joint;
 };
 
 TEST_F(KnobTest, TurnedAndLeftSucceedsTurnedBackFails) {
   EXPECT_FALSE(Success(task, w)) << "off";
-  const double on = task.success.min_position + 0.2;
+  const double on = task.success.Params<JointParams>().min_position + 0.2;
   w.SetArticulatedJointPosition(0, joint, on);
   EXPECT_TRUE(Success(task, w));
   // Joint friction keeps it there for a second without the gripper.
@@ -237,7 +240,7 @@ TEST_F(KnobTest, TurnedAndLeftSucceedsTurnedBackFails) {
   EXPECT_NEAR(w.ArticulatedJointPosition(0, joint), on, kJointHoldTolerance);
   EXPECT_TRUE(Success(task, w));
   // Turned back below the threshold.
-  w.SetArticulatedJointPosition(0, joint, task.success.min_position - 0.2);
+  w.SetArticulatedJointPosition(0, joint, task.success.Params<JointParams>().min_position - 0.2);
   EXPECT_FALSE(Success(task, w));
   SuccessTracker tracker(task);
   for (int k = 0; k < task.success.hold_steps; ++k) EXPECT_FALSE(tracker.Update(w));
@@ -252,7 +255,7 @@ TEST_F(KnobTest, TurnedButStillHeldFails) {
     a = expert.Act(w);
   }
   ASSERT_EQ(expert.phase(), Expert::Phase::kRelease);
-  ASSERT_GE(w.ArticulatedJointPosition(0, joint), task.success.min_position);
+  ASSERT_GE(w.ArticulatedJointPosition(0, joint), task.success.Params<JointParams>().min_position);
   ASSERT_TRUE(w.Touching(sim::BodyRef::Articulated(0), sim::BodyRef::Gripper()));
   EXPECT_FALSE(Success(task, w));
   w.Step(a);
@@ -264,13 +267,15 @@ TEST(StoveMokaTest, BothMustHoldAtOnce) {
   const TaskSpec task = Shipped("stove_moka");
   sim::World w = DefaultWorld(task);
   const int moka = w.ObjectIndex("moka");
-  const SuccessSpec& knob = task.success.all[0];
-  const SuccessSpec& on_burner = task.success.all[1];
-  const Eigen::Vector3d p_burner = w.ArticulatedLinkPose(0, on_burner.target_link).translation();
+  const SuccessSpec& knob = task.success.Params<AllParams>().all[0];
+  const SuccessSpec& on_burner = task.success.Params<AllParams>().all[1];
+  const Eigen::Vector3d p_burner =
+      w.ArticulatedLinkPose(0, on_burner.Params<PlaceParams>().target_link).translation();
   const core::Pose X_start = w.ObjectPose(moka);
   EXPECT_FALSE(Success(task, w)) << "start";
   // Stove on, moka pot beside the burner (on the table, just outside the stove).
-  w.SetArticulatedJointPosition(0, knob.joint, knob.min_position + 0.2);
+  w.SetArticulatedJointPosition(0, knob.Params<JointParams>().joint,
+                                knob.Params<JointParams>().min_position + 0.2);
   EXPECT_TRUE(Success(knob, w));
   EXPECT_FALSE(Success(task, w)) << "moka pot at its start";
   w.SetObjectPose(moka, UprightAt(w, moka, p_burner.head<2>() + Eigen::Vector2d(0, 0.2),
@@ -278,14 +283,17 @@ TEST(StoveMokaTest, BothMustHoldAtOnce) {
   EXPECT_FALSE(Success(on_burner, w));
   EXPECT_FALSE(Success(task, w)) << "stove on, moka pot beside the burner";
   // On the burner's rim: the centre outside the burner disc shrunk by the margin.
-  w.SetObjectPose(moka, UprightAt(w, moka, p_burner.head<2>() +
-                                               Eigen::Vector2d(0, on_burner.target_radius - 0.01),
-                                  p_burner.z()));
+  w.SetObjectPose(
+      moka, UprightAt(w, moka,
+                      p_burner.head<2>() +
+                          Eigen::Vector2d(0, on_burner.Params<PlaceParams>().target_radius - 0.01),
+                      p_burner.z()));
   EXPECT_FALSE(Success(task, w)) << "moka pot half off the burner";
   // On the burner, stove on: success; stove off again: failure.
   w.SetObjectPose(moka, UprightAt(w, moka, p_burner.head<2>(), p_burner.z()));
   EXPECT_TRUE(Success(task, w));
-  w.SetArticulatedJointPosition(0, knob.joint, knob.min_position - 0.2);
+  w.SetArticulatedJointPosition(0, knob.Params<JointParams>().joint,
+                                knob.Params<JointParams>().min_position - 0.2);
   EXPECT_FALSE(Success(task, w)) << "moka pot on the burner, stove off";
   w.SetObjectPose(moka, X_start);
 }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "axisbench/sim/motion.hpp"
+#include "axisbench/task/predicates.hpp"
 #include "task_fixture.hpp"
 
 namespace axisbench::task {
@@ -48,21 +49,22 @@ TEST(SuccessTest, LiftNeedsHeightAndContact) {
   EXPECT_FALSE(Success(task, w));
   const double rest_z = w.ObjectPose(0).translation().z();
   core::Pose X = w.ObjectPose(0);
-  X.translation().z() = rest_z + task.success.height + kAboveOrBelow;
+  X.translation().z() = rest_z + task.success.Params<LiftParams>().height + kAboveOrBelow;
   w.SetObjectPose(0, X);
   EXPECT_FALSE(Success(task, w)) << "high enough but not held";
-  task.success.require_contact = false;
+  task.success.Params<LiftParams>().require_contact = false;
   EXPECT_TRUE(Success(task, w));
-  X.translation().z() = rest_z + task.success.height - kAboveOrBelow;
+  X.translation().z() = rest_z + task.success.Params<LiftParams>().height - kAboveOrBelow;
   w.SetObjectPose(0, X);
   EXPECT_FALSE(Success(task, w)) << "not high enough";
 
-  task.success.require_contact = true;
+  task.success.Params<LiftParams>().require_contact = true;
   sim::World fresh = DefaultWorld(task);
   const ExpertEpisode ep = RunExpertEpisode(task, fresh, 0);
   EXPECT_TRUE(ep.success);
   EXPECT_TRUE(Success(task, fresh));
-  EXPECT_GE(fresh.ObjectPose(0).translation().z() - rest_z, task.success.height);
+  EXPECT_GE(fresh.ObjectPose(0).translation().z() - rest_z,
+            task.success.Params<LiftParams>().height);
 }
 
 TEST(SuccessTest, PlaceNeedsFootprintRestAndRelease) {
@@ -85,7 +87,7 @@ TEST(SuccessTest, PlaceNeedsFootprintRestAndRelease) {
   // Falling onto the plate: over the footprint but not at rest.
   w.SetObjectPose(bowl, RestingAt(w, bowl, p_plate.head<2>(), plate_top + 0.05));
   w.StepPhysics(40);  // 80 ms of free fall: about 0.8 m/s
-  EXPECT_GT(w.ObjectLinearVelocity(bowl).norm(), task.success.max_speed);
+  EXPECT_GT(w.ObjectLinearVelocity(bowl).norm(), task.success.Params<PlaceParams>().max_speed);
   EXPECT_FALSE(Success(task, w)) << "still moving";
 }
 
@@ -120,9 +122,7 @@ TEST(SuccessTest, BoxTargetFootprintIsItsRotatedRectangleShrunkByTheMargin) {
   tray.spawn.default_xy = Eigen::Vector2d(0.5, 0.0);
   tray.spawn.default_yaw_deg = 90.0;  // its x along world y
   task.objects = {cube, tray};
-  task.success.type = SuccessSpec::Type::kPlace;
-  task.success.object = "cube";
-  task.success.target = "tray";
+  task.success = MakeSuccess("place", PlaceParams{.object = "cube", .target = "tray"});
   sim::World w = DefaultWorld(task);
   const double top = w.spec().table.top_z() + tray.spec.size.z();
   const Eigen::Vector2d centre(0.5, 0.0);
@@ -133,7 +133,7 @@ TEST(SuccessTest, BoxTargetFootprintIsItsRotatedRectangleShrunkByTheMargin) {
   w.SetObjectPose(0, RestingAt(w, 0, centre + Eigen::Vector2d(0.08, 0), top));
   EXPECT_FALSE(Success(task, w));
   // A margin of 3 cm shrinks the half length to 7 cm.
-  task.success.footprint_margin = 0.03;
+  task.success.Params<PlaceParams>().footprint_margin = 0.03;
   w.SetObjectPose(0, RestingAt(w, 0, centre + Eigen::Vector2d(0, 0.08), top));
   EXPECT_FALSE(Success(task, w));
 }
@@ -142,9 +142,11 @@ TEST(SuccessTest, JointNeedsTheMinimumPosition) {
   const TaskSpec task = Shipped("open_drawer");
   sim::World w = DefaultWorld(task);
   EXPECT_FALSE(Success(task, w));
-  w.SetArticulatedJointPosition(0, task.success.joint, task.success.min_position - kAboveOrBelow);
+  w.SetArticulatedJointPosition(0, task.success.Params<JointParams>().joint,
+                                task.success.Params<JointParams>().min_position - kAboveOrBelow);
   EXPECT_FALSE(Success(task, w));
-  w.SetArticulatedJointPosition(0, task.success.joint, task.success.min_position + kAboveOrBelow);
+  w.SetArticulatedJointPosition(0, task.success.Params<JointParams>().joint,
+                                task.success.Params<JointParams>().min_position + kAboveOrBelow);
   EXPECT_TRUE(Success(task, w));
 }
 
@@ -153,17 +155,17 @@ TEST(SuccessTrackerTest, NeedsHoldStepsInARowThenLatches) {
   task.success.hold_steps = 3;
   sim::World w = DefaultWorld(task);
   SuccessTracker tracker(task);
-  const double open = task.success.min_position + kAboveOrBelow;
-  const double shut = task.success.min_position - kAboveOrBelow;
+  const double open = task.success.Params<JointParams>().min_position + kAboveOrBelow;
+  const double shut = task.success.Params<JointParams>().min_position - kAboveOrBelow;
   for (double q : {open, open, shut, open, open}) {
-    w.SetArticulatedJointPosition(0, task.success.joint, q);
+    w.SetArticulatedJointPosition(0, task.success.Params<JointParams>().joint, q);
     EXPECT_FALSE(tracker.Update(w));
   }
   EXPECT_EQ(tracker.consecutive(), 2);
-  w.SetArticulatedJointPosition(0, task.success.joint, open);
+  w.SetArticulatedJointPosition(0, task.success.Params<JointParams>().joint, open);
   EXPECT_TRUE(tracker.Update(w));
   EXPECT_EQ(tracker.success_step(), 5);
-  w.SetArticulatedJointPosition(0, task.success.joint, shut);
+  w.SetArticulatedJointPosition(0, task.success.Params<JointParams>().joint, shut);
   EXPECT_TRUE(tracker.Update(w)) << "latched";
   EXPECT_EQ(tracker.success_step(), 5);
 }

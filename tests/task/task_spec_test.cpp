@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "axisbench/core/error.hpp"
+#include "axisbench/task/predicates.hpp"
 #include "task_fixture.hpp"
 
 namespace axisbench::task {
@@ -38,18 +39,18 @@ TEST(TaskSpecTest, ShippedTasksReadAsDocumented) {
   ASSERT_EQ(bowl.objects.size(), 1u);
   EXPECT_EQ(bowl.objects[0].spec.shape, sim::ObjectShape::kBowl);
   EXPECT_EQ(bowl.objects[0].spawn.regions.size(), 8u);  // eight clusters, LIBERO-Spatial style
-  EXPECT_EQ(bowl.success.type, SuccessSpec::Type::kContact);
+  EXPECT_EQ(bowl.success.type, "contact");
   // The bowl is grasped across: its outer diameter must fit the RG2's 110 mm stroke.
   constexpr double kMaxGraspWidth = 0.100;  // m, leaves 5 mm per finger
   EXPECT_LT(2 * bowl.objects[0].spec.size.x(), kMaxGraspWidth);
-  EXPECT_EQ(Shipped("pick_up_bowl_lift").success.type, SuccessSpec::Type::kLift);
-  EXPECT_DOUBLE_EQ(Shipped("pick_up_bowl_lift").success.height, 0.05);
-  EXPECT_DOUBLE_EQ(Shipped("pick_up_pear").success.height, 0.10);
-  EXPECT_EQ(Shipped("pick_place_grape").success.target, "plate");
+  EXPECT_EQ(Shipped("pick_up_bowl_lift").success.type, "lift");
+  EXPECT_DOUBLE_EQ(Shipped("pick_up_bowl_lift").success.Params<LiftParams>().height, 0.05);
+  EXPECT_DOUBLE_EQ(Shipped("pick_up_pear").success.Params<LiftParams>().height, 0.10);
+  EXPECT_EQ(Shipped("pick_place_grape").success.Params<PlaceParams>().target, "plate");
   const TaskSpec drawer = Shipped("open_drawer");
   ASSERT_EQ(drawer.articulated.size(), 1u);
-  EXPECT_EQ(drawer.success.type, SuccessSpec::Type::kJoint);
-  EXPECT_DOUBLE_EQ(drawer.success.min_position, 0.10);
+  EXPECT_EQ(drawer.success.type, "joint");
+  EXPECT_DOUBLE_EQ(drawer.success.Params<JointParams>().min_position, 0.10);
 }
 
 TEST(TaskSpecTest, JsonRoundTripKeepsEveryField) {
@@ -176,8 +177,7 @@ std::vector<BadTask> BadTasks() {
       {"cover_fraction_out_of_range", "close_pot",
        [](Json& j) { j["success"]["min_fraction"] = 1.5; },
        "success.min_fraction: value 1.5 out of range"},
-      {"cover_target_is_the_object", "close_pot",
-       [](Json& j) { j["success"]["target"] = "lid"; },
+      {"cover_target_is_the_object", "close_pot", [](Json& j) { j["success"]["target"] = "lid"; },
        "success.target: the target must differ from the object"},
       {"inside_target_not_a_container", "put_both",
        [](Json& j) { j["success"]["all"][0]["target"] = "butter"; },
@@ -196,7 +196,8 @@ std::vector<BadTask> BadTasks() {
        },
        "success.max_tilt_deg: value 120 out of range"},
       {"joint_released_not_bool", "turn_on_stove",
-       [](Json& j) { j["success"]["released"] = "yes"; }, "success.released: expected true or false"},
+       [](Json& j) { j["success"]["released"] = "yes"; },
+       "success.released: expected true or false"},
       {"fov_and_fx_both_given", "pick_up_bowl",
        [](Json& j) { j["cameras"]["front"]["fx"] = 200.0; },
        "cameras.front.fx: give either fov_deg or fx, fy, cx, cy"},

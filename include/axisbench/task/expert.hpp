@@ -13,18 +13,20 @@
 
 namespace axisbench::task {
 
-// One episode's expert. What it does follows from the task's success predicate; an `all`
-// predicate is a sequence of stages, one per member in order, each run as below:
-// - contact, lift:  approach -> descend -> close -> lift -> hold;
-// - place, inside, cover: approach -> descend -> close -> lift -> carry -> lower -> release ->
-//                   retreat -> (next stage or) finished;
-// - joint (drawer): approach (above the handle) -> descend (fingers around the handle) ->
+// One episode's expert. What it does follows from the task's success predicate: its row's
+// expert hook (predicate.hpp) names a plan and its roles (ExpertRoleOf); a kStages predicate
+// (`all`) is a sequence of stages, one per member in order, each run by its plan:
+// - kGraspAndHold (contact, lift): approach -> descend -> close -> lift -> hold;
+// - kPickAndPlace (place, inside, cover): approach -> descend -> close -> lift -> carry ->
+//                   lower -> release -> retreat -> (next stage or) finished;
+// - kJoint (drawer): approach (above the handle) -> descend (fingers around the handle) ->
 //                   close -> pull (along the handle link's +x) -> hold;
-// - joint with turn_deg != 0 (knob): approach -> descend -> close -> turn (the TCP about the
+// - kJoint with turn_deg != 0 (knob): approach -> descend -> close -> turn (the TCP about the
 //                   handle link's z axis) -> release -> retreat -> (next stage or) finished.
-// - upright (a pot lying on its side): approach (above the handle nearer the robot) ->
-//                   descend -> close (fingers across the handle) -> turn (tip the pot up about
-//                   its bottom edge on the table, the TCP on the arc and turning with it, until
+// - kTipUpright (upright, a pot lying on its side): approach (above the handle nearer the
+//                   robot) -> descend -> close (fingers across the handle) -> turn (tip the
+//                   pot up about its bottom edge on the table, the TCP on the arc and turning
+//                   with it, until
 //                   its axis is vertical) -> release -> retreat (back along the tool axis) ->
 //                   (next stage or) finished. Only pots (with handles) have this plan.
 // Each motion phase servoes the commanded TCP target toward a waypoint in straight lines of at
@@ -32,9 +34,9 @@ namespace axisbench::task {
 // about z first with align_yaw, at most kMaxRotationStep per step), and ends when target and
 // measured TCP are within reach_tolerance of it (or the target is and settle_steps have
 // passed). Waypoints before the grasp follow the object's current pose; the place waypoints
-// keep the object-in-hand offset measured at the end of the lift. `inside` lowers the object
-// onto the container's floor; several `inside` stages into one container use equal slots
-// along the container's longer side, in stage order. The fingers stay at pregrasp_opening
+// keep the object-in-hand offset measured at the end of the lift. A stage `into_container`
+// (inside) lowers the object onto the container's floor; several into one container use equal
+// slots along the container's longer side, in stage order. The fingers stay at pregrasp_opening
 // until closing, and the close ramps the command to closed over close_steps. A phase that
 // takes more than max_phase_steps ends the expert as failed.
 // With noise_std / rotation_noise_std > 0, Gaussian noise from the seeded generator is added to
@@ -59,6 +61,7 @@ class Expert {
   };
 
   // `task` must outlive the expert. The same (task, seed, world states) give the same actions.
+  // Throws InputError (naming the task's source) for a predicate it has no plan for.
   Expert(const TaskSpec& task, uint64_t seed);
 
   // The action for the world's current state; advances the phase machine. Call once per
@@ -81,7 +84,7 @@ class Expert {
     double step;          // m per control step
     double gripper;       // command in [-1, 1]
   };
-  const SuccessSpec& Stage() const { return *stages_[stage_]; }
+  const ExpertRole& Role() const { return roles_[stage_]; }
   void AlignYaw(const sim::World& world);
   Goal CurrentGoal(const sim::World& world) const;
   core::Pose GraspFrame(const sim::World& world) const;  // object body frame or handle link
@@ -91,7 +94,7 @@ class Expert {
   Phase NextAfter(Phase phase) const;
 
   const TaskSpec* task_;
-  std::vector<const SuccessSpec*> stages_;  // the predicate, or the members of its `all`
+  std::vector<ExpertRole> roles_;  // one per stage: the predicate, or the members of its `all`
   int stage_ = 0;
   core::Rng rng_;
   Phase phase_ = Phase::kApproach;

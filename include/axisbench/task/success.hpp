@@ -1,7 +1,8 @@
 #pragma once
 // Success predicates: functions of the world state with thresholds from the task's
-// SuccessSpec. `world` must have been built from `task` (MakeWorldSpec), so that the names the
-// spec refers to exist in it.
+// SuccessSpec, each the `satisfied` of its row in the predicate table (predicate.hpp). `world`
+// must have been built from `task` (MakeWorldSpec), so that the names the spec refers to exist
+// in it.
 
 #include "axisbench/sim/world.hpp"
 #include "axisbench/task/task_spec.hpp"
@@ -9,7 +10,7 @@
 namespace axisbench::task {
 
 // Whether the task's condition holds in the world's current state (one instant; see
-// SuccessTracker for `hold_steps`):
+// SuccessTracker for `hold_steps`). The built-in predicates (parameters in predicates.hpp):
 // - contact: the gripper is within contact_distance of the object;
 // - lift: the object's centre of mass is `height` above its resting COM height on the table
 //   top (and, with require_contact, the gripper touches it);
@@ -31,7 +32,7 @@ namespace axisbench::task {
 // - all: every predicate of `all` holds.
 bool Success(const TaskSpec& task, const sim::World& world);
 
-// The same for one predicate (a member of an `all`, say).
+// The same for one predicate (a member of an `all`, say): its row's `satisfied`.
 bool Success(const SuccessSpec& spec, const sim::World& world);
 
 // Area (m^2) of the intersection of two discs of radii r1 and r2 whose centres are d apart.

@@ -14,11 +14,16 @@
 #include <string>
 #include <vector>
 
+#include "axisbench/core/fields.hpp"
 #include "axisbench/core/json.hpp"
 #include "axisbench/cue/cue_spec.hpp"
 #include "axisbench/sim/world.hpp"
+#include "axisbench/task/predicate.hpp"
 
 namespace axisbench::task {
+
+// The loader's bound on step counts (values above are typos, not experiments).
+inline constexpr int kMaxTaskSteps = 100000;  // control steps
 
 // A rectangle of the table top an object may spawn in, with a yaw range.
 struct SpawnRegion {
@@ -83,53 +88,17 @@ struct CameraSpecs {
   WristCameraSpec wrist;
 };
 
-// The success predicate. Instantaneous conditions (IsSatisfied in success.hpp) must hold for
-// `hold_steps` consecutive control steps (SuccessTracker).
-struct SuccessSpec {
-  enum class Type {
-    kContact,  // the gripper touches `object`
-    kLift,     // `object`'s centre of mass at least `height` above its resting height
-    kPlace,    // `object`'s COM over `target`'s footprint, at rest, gripper not touching it
-    kJoint,    // joint `joint` of articulated `articulated` at least `min_position`
-    kUpright,  // `object`'s z axis within max_tilt_deg of vertical, at rest, released
-    kInside,   // `object`'s COM inside container `target`'s inner volume, at rest, released
-    kCover,    // `object` (a lid) covers min_fraction of `target`'s opening, seated, released
-    kAll,      // every predicate of `all` at once
-  };
-  Type type = Type::kContact;
-  std::string object;              // contact, lift, place, upright, inside, cover
-  std::string target;              // place, inside, cover: an object of the task; place: or
-                                   // an articulated object, with target_link
-  std::string target_link;         // place on an articulated object: the link whose origin is
-                                   // the centre of the target disc and its top
-  double target_radius = 0.05;     // place on an articulated object: m, the disc's radius
-  std::string articulated;         // joint
-  std::string joint;               // joint
-  double height = 0.05;            // lift: m above the resting COM height
-  bool require_contact = true;     // lift: the gripper must touch the object too
-  double footprint_margin = 0.0;   // place, inside: m the footprint is shrunk by (> 0 stricter)
-  double max_speed = 0.02;         // place, upright, inside, cover: m/s, COM speed "at rest"
-  double min_position = 0.10;      // joint: m (prismatic) or rad (revolute)
-  bool released = false;           // joint: the gripper must not touch the articulated object
-  double max_tilt_deg = 15.0;      // upright, cover: degrees between the body z axis and vertical
-  double min_fraction = 0.7;       // cover: fraction of the opening's area under the lid disc
-  double max_gap = 0.01;           // cover: m, lid bottom at most this above (or below) the rim
-  double contact_distance = 1e-3;  // m, a gap below this counts as touching
-  int hold_steps = 1;              // consecutive control steps the condition must hold
-  std::vector<SuccessSpec> all;    // all: the conjoined predicates (their hold_steps unused)
-};
-
 // Scripted expert parameters (expert.hpp). Heights are of the tool-centre point (TCP).
 struct ExpertSpec {
-  double approach_height = 0.10;       // m above the grasp point before descending
-  double grasp_height_offset = 0.0;    // m, grasp TCP height relative to the object's COM
+  double approach_height = 0.10;     // m above the grasp point before descending
+  double grasp_height_offset = 0.0;  // m, grasp TCP height relative to the object's COM
   // One offset per stage (member of an `all`) instead; empty = grasp_height_offset for all.
   std::vector<double> stage_grasp_height_offsets;
-  double lift_height = 0.15;           // m the TCP rises after closing
-  double carry_height = 0.10;          // m, held object's bottom above the target's top in transit
-  double place_clearance = 0.01;       // m, held object's bottom above the target's top at release
-  double retreat_height = 0.10;        // m the TCP rises after releasing
-  double pull_distance = 0.15;         // m the TCP moves along the handle's +x (drawer)
+  double lift_height = 0.15;      // m the TCP rises after closing
+  double carry_height = 0.10;     // m, held object's bottom above the target's top in transit
+  double place_clearance = 0.01;  // m, held object's bottom above the target's top at release
+  double retreat_height = 0.10;   // m the TCP rises after releasing
+  double pull_distance = 0.15;    // m the TCP moves along the handle's +x (drawer)
   // Joint tasks: with turn_deg != 0 the expert turns the TCP about the handle link's z axis
   // (the knob's joint axis) by turn_deg, turn_step_deg per step, then releases and retreats,
   // instead of pulling.
@@ -163,7 +132,7 @@ struct TaskSpec {
   CameraSpecs cameras;
   sim::PhysicsConfig physics;  // control_hz, physics_hz, solver iterations, gravity
   int max_steps = 200;         // control steps per episode
-  SuccessSpec success;
+  SuccessSpec success;         // a predicate of the table in predicate.hpp
   ExpertSpec expert;
   // The cues recorded and sent by default, and the definitions `--cues NAME` finds first
   // (cue_spec.hpp); JSON key `cues`, default [axis_cue].
@@ -187,5 +156,16 @@ TaskSpec ParseTask(const core::Json& json, const std::string& source);
 
 // The task as JSON, in the layout LoadTask reads (all fields written, defaults included).
 core::Json TaskToJson(const TaskSpec& task);
+
+// Checks a task built (or changed) in code with the loader's rules: ranges, names, object
+// references, the predicate's own checks. Throws InputError "<source or task 'name'>: <key
+// path>: <what>", in the words LoadTask uses.
+void ValidateTask(const TaskSpec& task);
+
+// The one field list of a task file (core/fields.hpp): ParseTask, TaskToJson and ValidateTask
+// derive from it; tasks/README.md documents its keys.
+const core::FieldList<TaskSpec>& TaskFields();
+// The `expert` object's list (a part of TaskFields).
+const core::FieldList<ExpertSpec>& ExpertFields();
 
 }  // namespace axisbench::task
