@@ -135,7 +135,7 @@ TEST_F(PredicateTableTest, ErrorsNameTheKeyPathInTheLoadersWords) {
 
 TEST_F(PredicateTableTest, TheTrackerEvaluatesItOnARealWorld) {
   const TaskSpec t = ParseTask(Task(AboveZJson()), "tiny.json");
-  sim::World w(MakeWorldSpec(t, DefaultPlacement(t)));
+  sim::World w(MakeWorldSpec(t), SimPlacement(t, DefaultPlacement(t)));
   const double min_z = t.success.Params<AboveZParams>().min_z;
   ASSERT_LT(w.ObjectPose(0).translation().z(), min_z);  // resting on the table
   EXPECT_FALSE(Success(t, w));
