@@ -36,7 +36,7 @@ void RegisterBenchRender(CLI::App& bench) {
     bool depth = false;
     for (const auto& c : opts->cues) {
       cue_names += (cue_names.empty() ? "" : ",") + c.name;
-      depth = depth || c.needs_depth();
+      depth = depth || c.needs().depth;
     }
     const eval::ObservationBenchResult r = eval::BenchObservations(*opts);
     const char* threads = std::getenv("LP_NUM_THREADS");

@@ -4,10 +4,11 @@
 #include <cmath>
 #include <cstring>
 #include <opencv2/imgproc.hpp>
-#include <sstream>
 
 #include "axisbench/core/error.hpp"
+#include "axisbench/cue/cue.hpp"
 #include "draw.hpp"
+#include "fields.hpp"
 
 namespace axisbench::cue {
 namespace {
@@ -19,22 +20,30 @@ using draw::Fixed;
 using draw::kShift;
 constexpr int kLineType = cv::LINE_8;
 
+// The one field list of AxisCueConfig: parse, validate and write all come from it.
+constexpr double kMaxPixels = 10000.0;  // plausibility bound of pixel parameters
+constexpr double kMaxMetres = 100.0;    // of lengths in metres
+const fields::Choices<CueAnchor> kAnchors = {{CueAnchor::kEef, "eef"},
+                                             {CueAnchor::kCenter, "center"}};
+const fields::Choices<CueInject> kInjects = {{CueInject::kConcat, "concat"},
+                                             {CueInject::kOverlay, "overlay"}};
+const auto kFields = [](auto& c, auto& v) {
+  v.Choice("anchor", c.anchor, kAnchors);
+  v.Bool("normalize", c.normalize);
+  v.Choice("inject", c.inject, kInjects);
+  v.Number("length_px", c.length_px, fields::AboveTo(0.0, kMaxPixels));
+  v.Number("metres_per_arrow", c.metres_per_arrow, fields::AboveTo(0.0, kMaxMetres));
+  v.Int("thickness_px", c.thickness_px, fields::Closed(1, 100));
+  v.Number("tip_px", c.tip_px, fields::Closed(0.0, kMaxPixels));
+  v.Number("epsilon_m", c.epsilon_m, fields::AboveTo(0.0, kMaxMetres));
+  v.Number("min_projected_px", c.min_projected_px, fields::Closed(0.0, kMaxPixels));
+};
+const auto kNoExtra = [](const AxisCueConfig&, const fields::Fail&) {};
+
 }  // namespace
 
-void ValidateCueConfig(const CueConfig& c, const std::string& where) {
-  auto fail = [&](const char* key, double value, const char* need) {
-    std::ostringstream s;
-    s << where << ": " << key << " must be " << need << ", got " << value;
-    throw InputError(s.str());
-  };
-  if (!(c.length_px > 0.0 && std::isfinite(c.length_px))) fail("length_px", c.length_px, "> 0");
-  if (!(c.metres_per_arrow > 0.0 && std::isfinite(c.metres_per_arrow))) {
-    fail("metres_per_arrow", c.metres_per_arrow, "> 0");
-  }
-  if (c.thickness_px < 1) fail("thickness_px", c.thickness_px, ">= 1");
-  if (!(c.tip_px >= 0.0 && std::isfinite(c.tip_px))) fail("tip_px", c.tip_px, ">= 0");
-  if (!(c.epsilon_m > 0.0 && std::isfinite(c.epsilon_m))) fail("epsilon_m", c.epsilon_m, "> 0");
-  if (!(c.min_projected_px >= 0.0)) fail("min_projected_px", c.min_projected_px, ">= 0");
+void ValidateAxisCueConfig(const AxisCueConfig& c, const std::string& where) {
+  fields::Check(c, kFields, kNoExtra, fields::WhereFail(where));
 }
 
 namespace {
@@ -42,7 +51,7 @@ namespace {
 // Draws one arrow into a single-channel plane. The segment is first clipped to the image
 // grown by the tip and thickness (so OpenCV's fixed-point coordinates cannot overflow for a
 // TCP far outside the view); the head is drawn only when the true end survives the clip.
-void DrawArrow(cv::Mat& plane, const Vector2d& from, const Vector2d& to, const CueConfig& c) {
+void DrawArrow(cv::Mat& plane, const Vector2d& from, const Vector2d& to, const AxisCueConfig& c) {
   const double margin = c.tip_px + c.thickness_px + 2.0;
   const Vector2d lo(-margin, -margin), hi(plane.cols - 1 + margin, plane.rows - 1 + margin);
   Vector2d a = from, b = to;
@@ -62,9 +71,11 @@ void DrawArrow(cv::Mat& plane, const Vector2d& from, const Vector2d& to, const C
 
 }  // namespace
 
-CueGeometry ComputeCueGeometry(const core::Camera& camera, const Eigen::Vector3d& p_W_tcp,
-                               const CueConfig& config) {
-  ValidateCueConfig(config);
+namespace {
+
+// ComputeCueGeometry of a validated config.
+CueGeometry Geometry(const core::Camera& camera, const Eigen::Vector3d& p_W_tcp,
+                     const AxisCueConfig& config) {
   CueGeometry g;
   g.width = camera.intrinsics.width;
   g.height = camera.intrinsics.height;
@@ -102,7 +113,15 @@ CueGeometry ComputeCueGeometry(const core::Camera& camera, const Eigen::Vector3d
   return g;
 }
 
-void DrawCue(const CueGeometry& geometry, const CueConfig& config, const core::Image* rgb,
+}  // namespace
+
+CueGeometry ComputeCueGeometry(const core::Camera& camera, const Eigen::Vector3d& p_W_tcp,
+                               const AxisCueConfig& config) {
+  ValidateAxisCueConfig(config);
+  return Geometry(camera, p_W_tcp, config);
+}
+
+void DrawCue(const CueGeometry& geometry, const AxisCueConfig& config, const core::Image* rgb,
              core::Image* out) {
   AXB_CHECK(out != nullptr, "DrawCue needs an output image");
   const int w = geometry.width, h = geometry.height;
@@ -145,12 +164,40 @@ void DrawCue(const CueGeometry& geometry, const CueConfig& config, const core::I
   }
 }
 
-CueResult MakeAxisCue(const core::Camera& camera, const Eigen::Vector3d& p_W_tcp,
-                      const CueConfig& config, const core::Image* rgb) {
-  CueResult result;
+AxisCueResult MakeAxisCue(const core::Camera& camera, const Eigen::Vector3d& p_W_tcp,
+                      const AxisCueConfig& config, const core::Image* rgb) {
+  AxisCueResult result;
   result.geometry = ComputeCueGeometry(camera, p_W_tcp, config);
   DrawCue(result.geometry, config, rgb, &result.image);
   return result;
+}
+
+const CueType& AxisCueType() {
+  static const CueType row = [] {
+    TypedCueType<AxisCueConfig> t;
+    t.name = "axis";
+    AxisCueConfig overlay, center, raw;
+    overlay.inject = CueInject::kOverlay;
+    center.anchor = CueAnchor::kCenter;
+    raw.normalize = false;
+    t.presets = {{"axis_cue", AxisCueConfig{}},
+                 {"axis_overlay", overlay},
+                 {"axis_center", center},
+                 {"axis_raw", raw}};
+    fields::SetFieldFunctions(&t, kFields, kNoExtra);
+    t.format = [](const AxisCueConfig& c) {
+      return CueFormat{CueDtype::kUint8, 3,
+                       c.inject == CueInject::kOverlay ? CueKind::kOverlay : CueKind::kImage};
+    };
+    t.needs = [](const AxisCueConfig& c) {
+      return CueNeeds{.rgb = c.inject == CueInject::kOverlay};
+    };
+    t.compute = [](const AxisCueConfig& c, const CueInputs& in, CueOutput* out) {
+      DrawCue(Geometry(in.camera, in.X_W_tcp.translation(), c), c, in.rgb, &out->image);
+    };
+    return MakeCueType(std::move(t));
+  }();
+  return row;
 }
 
 }  // namespace axisbench::cue

@@ -4,8 +4,20 @@
 #include <cmath>
 
 #include "axisbench/core/error.hpp"
+#include "axisbench/cue/cue.hpp"
+#include "fields.hpp"
 
 namespace axisbench::cue {
+namespace {
+
+// The one field list of PluckerCueConfig: parse, validate and write all come from it.
+constexpr int kMaxPluckerSize = 4096;  // pixels, the edge of a plucker grid
+const auto kFields = [](auto& c, auto& v) {
+  v.Int("size_px", c.size_px, fields::Closed(0, kMaxPluckerSize));  // 0: the camera's size
+};
+const auto kNoExtra = [](const PluckerCueConfig&, const fields::Fail&) {};
+
+}  // namespace
 
 void ComputePluckerRays(const core::Camera& camera, std::vector<float>* out) {
   AXB_CHECK(out != nullptr, "ComputePluckerRays needs an output");
@@ -53,6 +65,32 @@ void PluckerDirectionImage(const std::vector<float>& rays, int width, int height
       out->data[3 * i + c] = static_cast<uint8_t>(std::lround((d + 1.0) * 127.5));
     }
   }
+}
+
+const CueType& PluckerCueType() {
+  static const CueType row = [] {
+    TypedCueType<PluckerCueConfig> t;
+    t.name = "plucker";
+    PluckerCueConfig at_64;
+    at_64.size_px = 64;  // the bundled BC policy's training resolution
+    t.presets = {{"plucker", PluckerCueConfig{}}, {"plucker_64", at_64}};
+    fields::SetFieldFunctions(&t, kFields, kNoExtra);
+    t.format = [](const PluckerCueConfig&) {
+      return CueFormat{CueDtype::kFloat32, 6, CueKind::kRays};
+    };
+    t.needs = [](const PluckerCueConfig&) { return CueNeeds{}; };
+    t.compute = [](const PluckerCueConfig& c, const CueInputs& in, CueOutput* out) {
+      const core::Camera grid = PluckerGridCamera(in.camera, c.size_px);
+      ComputePluckerRays(grid, &out->values);
+      out->values_width = grid.intrinsics.width;
+      out->values_height = grid.intrinsics.height;
+    };
+    t.preview = [](const PluckerCueConfig&, const CueOutput& out, core::Image* preview) {
+      PluckerDirectionImage(out.values, out.values_width, out.values_height, preview);
+    };
+    return MakeCueType(std::move(t));
+  }();
+  return row;
 }
 
 }  // namespace axisbench::cue

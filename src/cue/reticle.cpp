@@ -5,7 +5,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "axisbench/core/error.hpp"
+#include "axisbench/cue/cue.hpp"
 #include "draw.hpp"
+#include "fields.hpp"
 
 namespace axisbench::cue {
 namespace {
@@ -21,16 +23,26 @@ std::optional<float> DepthAt(std::span<const float> depth, int w, int h,
   return depth[static_cast<size_t>(v) * w + static_cast<size_t>(u)];
 }
 
-}  // namespace
+// The one field list of ReticleCueConfig: parse, validate and write all come from it.
+constexpr double kMaxPixels = 10000.0;  // plausibility bound of pixel parameters
+constexpr double kMaxMetres = 100.0;    // of lengths in metres
+const auto kFields = [](auto& c, auto& v) {
+  v.Number("max_range_m", c.max_range_m, fields::AboveTo(0.0, kMaxMetres));
+  v.Number("step_m", c.step_m, fields::AboveTo(0.0, kMaxMetres));
+  v.Number("depth_tolerance_m", c.depth_tolerance_m, fields::Closed(0.0, kMaxMetres));
+  v.Int("thickness_px", c.thickness_px, fields::Closed(1, 100));
+  v.Number("crosshair_px", c.crosshair_px, fields::Closed(0.0, kMaxPixels));
+  v.Color("open_rgb", c.open_rgb);
+  v.Color("closed_rgb", c.closed_rgb);
+};
+const auto kExtra = [](const ReticleCueConfig& c, const fields::Fail& fail) {
+  if (!(c.step_m <= c.max_range_m)) fail("step_m", "in (0, max_range_m]", fields::Str(c.step_m));
+};
 
-ReticleGeometry ComputeReticleGeometry(const core::Camera& camera, const core::Pose& X_W_tcp,
-                                       std::span<const float> depth, double gripper_opening,
-                                       const ReticleConfig& config) {
-  CueSpec check;
-  check.name = "reticle";
-  check.type = CueType::kReticle;
-  check.reticle = config;
-  ValidateCueSpec(check, "reticle config");
+// ComputeReticleGeometry of a validated config.
+ReticleGeometry Geometry(const core::Camera& camera, const core::Pose& X_W_tcp,
+                         std::span<const float> depth, double gripper_opening,
+                         const ReticleCueConfig& config) {
   ReticleGeometry g;
   const int w = camera.intrinsics.width, h = camera.intrinsics.height;
   g.width = w;
@@ -101,7 +113,20 @@ ReticleGeometry ComputeReticleGeometry(const core::Camera& camera, const core::P
   return g;
 }
 
-void DrawReticle(const ReticleGeometry& g, const ReticleConfig& config, core::Image* out) {
+}  // namespace
+
+void ValidateReticleCueConfig(const ReticleCueConfig& config, const std::string& where) {
+  fields::Check(config, kFields, kExtra, fields::WhereFail(where));
+}
+
+ReticleGeometry ComputeReticleGeometry(const core::Camera& camera, const core::Pose& X_W_tcp,
+                                       std::span<const float> depth, double gripper_opening,
+                                       const ReticleCueConfig& config) {
+  ValidateReticleCueConfig(config);
+  return Geometry(camera, X_W_tcp, depth, gripper_opening, config);
+}
+
+void DrawReticle(const ReticleGeometry& g, const ReticleCueConfig& config, core::Image* out) {
   AXB_CHECK(out != nullptr, "DrawReticle needs an output image");
   out->Resize(g.width, g.height);
   std::fill(out->data.begin(), out->data.end(), uint8_t{0});
@@ -114,6 +139,26 @@ void DrawReticle(const ReticleGeometry& g, const ReticleConfig& config, core::Im
     draw::Line(image, g.end_px - dx, g.end_px + dx, colour, config.thickness_px);
     draw::Line(image, g.end_px - dy, g.end_px + dy, colour, config.thickness_px);
   }
+}
+
+const CueType& ReticleCueType() {
+  static const CueType row = [] {
+    TypedCueType<ReticleCueConfig> t;
+    t.name = "reticle";
+    t.presets = {{"reticle", ReticleCueConfig{}}};
+    fields::SetFieldFunctions(&t, kFields, kExtra);
+    t.format = [](const ReticleCueConfig&) {
+      return CueFormat{CueDtype::kUint8, 3, CueKind::kImage};
+    };
+    t.needs = [](const ReticleCueConfig&) { return CueNeeds{.depth = true}; };
+    t.compute = [](const ReticleCueConfig& c, const CueInputs& in, CueOutput* out) {
+      if (in.depth.empty()) throw InputError("reticle cue: needs the view's depth");
+      DrawReticle(Geometry(in.camera, in.X_W_tcp, in.depth, in.gripper_opening, c), c,
+                  &out->image);
+    };
+    return MakeCueType(std::move(t));
+  }();
+  return row;
 }
 
 }  // namespace axisbench::cue

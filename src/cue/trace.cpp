@@ -5,13 +5,32 @@
 #include <opencv2/imgproc.hpp>
 
 #include "axisbench/core/error.hpp"
+#include "axisbench/cue/cue.hpp"
 #include "draw.hpp"
+#include "fields.hpp"
 
 namespace axisbench::cue {
+namespace {
+
+// The one field list of TraceCueConfig: parse, validate and write all come from it.
+constexpr int kMaxTraceLength = 10000;  // control steps
+const auto kFields = [](auto& c, auto& v) {
+  v.Int("length", c.length, fields::Closed(1, kMaxTraceLength));
+  v.Int("thickness_px", c.thickness_px, fields::Closed(1, 100));
+  v.Number("min_brightness", c.min_brightness, fields::AboveTo(0.0, 1.0));
+  v.Color("rgb", c.rgb);
+};
+const auto kNoExtra = [](const TraceCueConfig&, const fields::Fail&) {};
+
+}  // namespace
+
+void ValidateTraceCueConfig(const TraceCueConfig& config, const std::string& where) {
+  fields::Check(config, kFields, kNoExtra, fields::WhereFail(where));
+}
 
 std::vector<std::optional<Eigen::Vector2d>> TracePoints(
     const core::Camera& camera, std::span<const Eigen::Vector3d> tcp_history,
-    const TraceConfig& config) {
+    const TraceCueConfig& config) {
   const size_t n = std::min(tcp_history.size(), static_cast<size_t>(std::max(config.length, 0)));
   std::vector<std::optional<Eigen::Vector2d>> out;
   out.reserve(n);
@@ -21,14 +40,12 @@ std::vector<std::optional<Eigen::Vector2d>> TracePoints(
   return out;
 }
 
-void DrawTrace(const core::Camera& camera, std::span<const Eigen::Vector3d> tcp_history,
-               const TraceConfig& config, core::Image* out) {
+namespace {
+
+// DrawTrace of a validated config.
+void Draw(const core::Camera& camera, std::span<const Eigen::Vector3d> tcp_history,
+          const TraceCueConfig& config, core::Image* out) {
   AXB_CHECK(out != nullptr, "DrawTrace needs an output image");
-  CueSpec check;
-  check.name = "trace";
-  check.type = CueType::kTrace;
-  check.trace = config;
-  ValidateCueSpec(check, "trace config");
   if (tcp_history.empty()) throw InputError("trace: needs at least the current TCP position");
   const int w = camera.intrinsics.width, h = camera.intrinsics.height;
   out->Resize(w, h);
@@ -52,6 +69,32 @@ void DrawTrace(const core::Camera& camera, std::span<const Eigen::Vector3d> tcp_
     draw::Line(image, joined ? *points[i - 1] : *points[i], *points[i], colour(i),
                config.thickness_px);
   }
+}
+
+}  // namespace
+
+void DrawTrace(const core::Camera& camera, std::span<const Eigen::Vector3d> tcp_history,
+               const TraceCueConfig& config, core::Image* out) {
+  ValidateTraceCueConfig(config);
+  Draw(camera, tcp_history, config, out);
+}
+
+const CueType& TraceCueType() {
+  static const CueType row = [] {
+    TypedCueType<TraceCueConfig> t;
+    t.name = "trace";
+    t.presets = {{"trace", TraceCueConfig{}}};
+    fields::SetFieldFunctions(&t, kFields, kNoExtra);
+    t.format = [](const TraceCueConfig&) {
+      return CueFormat{CueDtype::kUint8, 3, CueKind::kImage};
+    };
+    t.needs = [](const TraceCueConfig& c) { return CueNeeds{.history = c.length}; };
+    t.compute = [](const TraceCueConfig& c, const CueInputs& in, CueOutput* out) {
+      Draw(in.camera, in.tcp_history, c, &out->image);
+    };
+    return MakeCueType(std::move(t));
+  }();
+  return row;
 }
 
 }  // namespace axisbench::cue

@@ -26,8 +26,8 @@ ObservationBenchResult BenchObservations(const ObservationBenchOptions& options)
   int history_length = 1;
   bool depth = false;
   for (const auto& c : options.cues) {
-    history_length = std::max(history_length, c.history());
-    depth = depth || c.needs_depth();
+    history_length = std::max(history_length, c.needs().history);
+    depth = depth || c.needs().depth;
   }
   std::vector<Eigen::Vector3d> recent;
   for (int i = 0; i < options.frames; ++i) {

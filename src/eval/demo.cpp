@@ -51,7 +51,7 @@ void RecordCues(io::DemoRecord& demo, const Frame& f, const std::vector<cue::Cue
                                    std::pair{&f.wrist, kWristDatasetView}}) {
     for (size_t i = 0; i < cues.size(); ++i) {
       const std::string key = std::string(name) + "_" + cues[i].name;
-      if (cues[i].is_float()) {
+      if (cues[i].format().dtype == cue::CueDtype::kFloat32) {
         // The cue's own frame shape: plucker with size_px differs from the RGB's.
         AppendFloat32(demo.float32_arrays[key], view->cues.at(i).FrameShape(cues[i]),
                       view->cues.at(i).values);
@@ -218,7 +218,7 @@ DemoSummary GenerateDemos(const DemoOptions& o) {
     logs.push_back(ReadLog(work / ("part" + std::to_string(k) + ".log")));
   }
   io::DemoWriter writer(o.out, EnvArgs(task, o));
-  writer.SetDataAttribute("cues", cue::CueListToJson(cues).dump());
+  writer.SetDataAttribute("cues", cue::CueRecordListJson(cues).dump());
   std::vector<int> next_line(n, 0), next_demo(n, 0);
   for (int i = 0; i < o.episodes; ++i) {
     const int k = i % n;
@@ -312,7 +312,7 @@ AddCuesSummary AddCuesToDemos(const AddCuesOptions& o) {
   sim::World world(task::MakeWorldSpec(task, task::DefaultPlacement(task)));
   Observer observer(task, world, CueObservation(cues));
   io::DemoWriter writer(o.out, reader.env_args());
-  writer.SetDataAttribute("cues", cue::CueListToJson(listed).dump());
+  writer.SetDataAttribute("cues", cue::CueRecordListJson(listed).dump());
   AddCuesSummary summary;
   for (int k = 0; k < reader.num_demos(); ++k) {
     io::DemoRecord d = reader.Read(k, true);

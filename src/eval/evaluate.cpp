@@ -185,7 +185,10 @@ WorkerResult RunWorker(const EvalOptions& o, const task::TaskSpec& task, const S
         auto first_image_cue = [&](const View& v) -> const core::Image* {
           for (size_t i = 0; i < observer->cues().size(); ++i) {
             const core::Image& c = v.cues[i].image;
-            if (!observer->cues()[i].is_float() && c.height == v.rgb.height) return &c;
+            if (observer->cues()[i].format().dtype == cue::CueDtype::kUint8 &&
+                c.height == v.rgb.height) {
+              return &c;
+            }
           }
           blank.Resize(v.rgb.width, v.rgb.height);
           return &blank;

@@ -26,8 +26,9 @@ Observer::Observer(const task::TaskSpec& task, const sim::World& world, Observat
       renderer_(std::make_unique<render::Renderer>(world.VisualModel())) {
   if (config_.cues) cues_ = config_.cue_list ? *config_.cue_list : task.cues;
   for (const auto& c : cues_) {
-    need_depth_ = need_depth_ || c.needs_depth();
-    history_length_ = std::max(history_length_, c.history());
+    const cue::CueNeeds needs = c.needs();
+    need_depth_ = need_depth_ || needs.depth;
+    history_length_ = std::max(history_length_, needs.history);
   }
 }
 
@@ -156,7 +157,7 @@ policy::Map ToPolicyObservationImpl(const Frame& f, const sim::World& world,
     obs[key] = ImageArray(v.rgb);
     for (size_t i = 0; i < cues.size() && i < v.cues.size(); ++i) {
       const std::string k = key + "_" + cues[i].name;
-      if (cues[i].is_float()) {
+      if (cues[i].format().dtype == cue::CueDtype::kFloat32) {
         const std::vector<int> shape = v.cues[i].FrameShape(cues[i]);  // its own size
         obs[k] = policy::NdArray::FromFloat32({shape.begin(), shape.end()}, v.cues[i].values);
       } else {

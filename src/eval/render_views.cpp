@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "axisbench/core/rng.hpp"
-#include "axisbench/cue/plucker.hpp"
+#include "axisbench/cue/axis_cue.hpp"
 #include "axisbench/cue/png.hpp"
 #include "axisbench/core/error.hpp"
 #include "axisbench/eval/episode.hpp"
@@ -82,24 +82,19 @@ std::vector<std::filesystem::path> RenderTaskViews(const std::filesystem::path& 
   for (const auto& [view, name] : {std::pair{&f.front, "front"}, std::pair{&f.wrist, "wrist"}}) {
     for (size_t i = 0; i < cues.size(); ++i) {
       const std::string file = std::string(name) + "_" + cues[i].name + ".png";
-      if (cues[i].is_float()) {
-        core::Image img;
-        const cue::CueOutput& c = view->cues[i];  // at its own size (size_px)
-        cue::PluckerDirectionImage(c.values, c.values_width, c.values_height, &img);
-        write(img, file.c_str());
-      } else {
-        write(view->cues[i].image, file.c_str());
-      }
+      core::Image preview;  // the row's picture of the frame (plucker: its directions)
+      cue::CuePreview(cues[i], view->cues[i], &preview);
+      write(preview, file.c_str());
     }
   }
   if (!options.cues) {
     for (size_t i = 0; i < cues.size(); ++i) {
-      if (cues[i].is_float()) continue;
+      if (cues[i].format().dtype != cue::CueDtype::kUint8) continue;
       write(f.front.cues[i].image, "front_cue.png");
       write(f.wrist.cues[i].image, "wrist_cue.png");
       break;
     }
-    cue::CueConfig overlay = cue::BuiltinCue("axis_overlay")->axis;
+    const auto overlay = cue::BuiltinCue("axis_overlay")->config_as<cue::AxisCueConfig>();
     write(cue::MakeAxisCue(f.front.cue_camera, f.ee_pos, overlay, &f.front.rgb).image,
           "front_overlay.png");
   }

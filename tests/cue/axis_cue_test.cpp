@@ -38,14 +38,14 @@ Vector2d AnalyticDirection(const Camera& c, const Vector3d& p, int k, double eps
 
 // The drawn arrow starts at o (its round cap reaches half the thickness behind it) and lies
 // on a line through o.
-void ExpectStartsAt(const MeasuredArrow& m, const CueConfig& config) {
+void ExpectStartsAt(const MeasuredArrow& m, const AxisCueConfig& config) {
   const double half_thickness = 0.5 * config.thickness_px;
   EXPECT_LE(std::abs(m.start + half_thickness), kStartTolPx) << "start " << m.start;
   EXPECT_LE(m.offset, kStartTolPx) << "line misses the origin by " << m.offset << " px";
 }
 
 TEST(AxisCueTest, DrawnArrowsMatchAnalyticDirectionsAndStartAtTcp) {
-  const CueConfig config;  // eef anchor, normalised, concat
+  const AxisCueConfig config;  // eef anchor, normalised, concat
   const double margin = config.length_px + config.tip_px + 4.0;
   core::Rng rng(2024);
   int poses = 0, arrows = 0;
@@ -59,7 +59,7 @@ TEST(AxisCueTest, DrawnArrowsMatchAnalyticDirectionsAndStartAtTcp) {
     if (!o || o->minCoeff() < margin || o->maxCoeff() > 256 - margin) continue;
     ++poses;
     SCOPED_TRACE("pose " + std::to_string(poses));
-    const CueResult cue = MakeAxisCue(cam, p_tcp, config);
+    const AxisCueResult cue = MakeAxisCue(cam, p_tcp, config);
     ASSERT_EQ(cue.image.width, 256);
     EXPECT_FALSE(cue.geometry.tcp_behind_camera);
     EXPECT_TRUE(cue.geometry.origin_in_image);
@@ -83,7 +83,7 @@ TEST(AxisCueTest, DrawnArrowsMatchAnalyticDirectionsAndStartAtTcp) {
 
 TEST(AxisCueTest, ChannelsHoldOnlyTheirAxis) {
   const Camera cam = MakeCamera({0.5, 0, 0.1}, 0.9, 30, 35);
-  const CueResult cue = MakeAxisCue(cam, {0.5, 0.0, 0.1}, {});
+  const AxisCueResult cue = MakeAxisCue(cam, {0.5, 0.0, 0.1}, {});
   int lit[3] = {0, 0, 0};
   for (size_t i = 0; i < cue.image.data.size(); ++i) {
     const uint8_t v = cue.image.data[i];
@@ -98,10 +98,10 @@ TEST(AxisCueTest, ChannelsHoldOnlyTheirAxis) {
 TEST(AxisCueTest, CenterAnchorStartsAtImageCentreWithTcpDirections) {
   const Camera cam = MakeCamera({0.5, 0, 0.1}, 0.9, -25, 40);
   const Vector3d p_tcp(0.6, 0.1, 0.15);
-  CueConfig eef, center;
+  AxisCueConfig eef, center;
   center.anchor = CueAnchor::kCenter;
-  const CueResult a = MakeAxisCue(cam, p_tcp, eef);
-  const CueResult b = MakeAxisCue(cam, p_tcp, center);
+  const AxisCueResult a = MakeAxisCue(cam, p_tcp, eef);
+  const AxisCueResult b = MakeAxisCue(cam, p_tcp, center);
   const Vector2d centre(127.5, 127.5);
   EXPECT_TRUE(b.geometry.origin_px.isApprox(centre));
   ASSERT_GT((a.geometry.origin_px - centre).norm(), 10.0);  // the variants really differ
@@ -116,10 +116,10 @@ TEST(AxisCueTest, CenterAnchorStartsAtImageCentreWithTcpDirections) {
 TEST(AxisCueTest, UnnormalizedLengthsAreProportionalToProjectedDisplacement) {
   const Camera cam = MakeCamera({0.5, 0, 0.1}, 0.7, 50, 30);
   const Vector3d p_tcp(0.5, 0.0, 0.1);
-  CueConfig config;
+  AxisCueConfig config;
   config.normalize = false;
   config.metres_per_arrow = 0.15;
-  const CueResult cue = MakeAxisCue(cam, p_tcp, config);
+  const AxisCueResult cue = MakeAxisCue(cam, p_tcp, config);
   for (int k = 0; k < 3; ++k) {
     const AxisArrow& a = cue.geometry.axes[k];
     ASSERT_EQ(a.status, AxisStatus::kDrawn);
@@ -144,10 +144,10 @@ TEST(AxisCueTest, OverlayIsRgbWithArrowsWhereTheCueIsNonzero) {
   core::Image rgb(256, 256);
   core::Rng rng(5);
   for (auto& b : rgb.data) b = static_cast<uint8_t>(rng.UniformInt(0, 255));
-  CueConfig overlay;
+  AxisCueConfig overlay;
   overlay.inject = CueInject::kOverlay;
-  const CueResult cue = MakeAxisCue(cam, {0.5, 0.05, 0.12}, CueConfig{});
-  const CueResult over = MakeAxisCue(cam, {0.5, 0.05, 0.12}, overlay, &rgb);
+  const AxisCueResult cue = MakeAxisCue(cam, {0.5, 0.05, 0.12}, AxisCueConfig{});
+  const AxisCueResult over = MakeAxisCue(cam, {0.5, 0.05, 0.12}, overlay, &rgb);
   int arrow_pixels = 0;
   for (int y = 0; y < 256; ++y) {
     for (int x = 0; x < 256; ++x) {
@@ -169,7 +169,7 @@ TEST(AxisCueTest, OverlayIsRgbWithArrowsWhereTheCueIsNonzero) {
 TEST(AxisCueTest, TcpBehindCameraGivesEmptyCueAndFlag) {
   const Camera cam = MakeCamera({0.5, 0, 0.1}, 0.9, 0, 30);
   const Vector3d behind = cam.X_WC * Vector3d(0.0, 0.0, -0.2);
-  const CueResult cue = MakeAxisCue(cam, behind, {});
+  const AxisCueResult cue = MakeAxisCue(cam, behind, {});
   EXPECT_TRUE(cue.geometry.tcp_behind_camera);
   EXPECT_EQ(cue.image.width, 256);
   EXPECT_EQ(cue.image.height, 256);
@@ -178,7 +178,7 @@ TEST(AxisCueTest, TcpBehindCameraGivesEmptyCueAndFlag) {
   // Overlay: the RGB comes through unchanged.
   core::Image rgb(256, 256);
   std::fill(rgb.data.begin(), rgb.data.end(), uint8_t{77});
-  CueConfig overlay;
+  AxisCueConfig overlay;
   overlay.inject = CueInject::kOverlay;
   EXPECT_TRUE(MakeAxisCue(cam, behind, overlay, &rgb).image == rgb);
 }
@@ -188,7 +188,7 @@ TEST(AxisCueTest, AxisAlongViewRayIsOmitted) {
   cam.intrinsics = core::Intrinsics::FromVerticalFov(60.0, 256, 256);
   const Vector3d p_tcp(0.5, 0.0, 0.1);
   cam.X_WC = core::LookAt(p_tcp + Vector3d(0, 0, 0.4), p_tcp, Vector3d::UnitX());  // straight down
-  const CueResult cue = MakeAxisCue(cam, p_tcp, {});
+  const AxisCueResult cue = MakeAxisCue(cam, p_tcp, {});
   EXPECT_EQ(cue.geometry.axes[0].status, AxisStatus::kDrawn);
   EXPECT_EQ(cue.geometry.axes[1].status, AxisStatus::kDrawn);
   EXPECT_EQ(cue.geometry.axes[2].status, AxisStatus::kAlongViewRay);
@@ -205,7 +205,7 @@ TEST(AxisCueTest, AxisEndBehindCameraIsOmitted) {
   const Vector3d p_tcp(0.5, 0.0, 0.1);
   // 3 cm above the TCP looking down: p_tcp + 5 cm z is behind the camera.
   cam.X_WC = core::LookAt(p_tcp + Vector3d(0.001, 0, 0.03), p_tcp, Vector3d::UnitX());
-  const CueResult cue = MakeAxisCue(cam, p_tcp, {});
+  const AxisCueResult cue = MakeAxisCue(cam, p_tcp, {});
   EXPECT_EQ(cue.geometry.axes[2].status, AxisStatus::kEndBehindCamera);
   EXPECT_EQ(cue.geometry.axes[0].status, AxisStatus::kDrawn);
   EXPECT_EQ(MeasureArrow(cue.image, 2, cue.geometry.origin_px).count, 0);
@@ -215,7 +215,7 @@ TEST(AxisCueTest, OriginOutsideImageIsClipped) {
   const Camera cam = MakeCamera({0.5, 0, 0.1}, 0.9, 0, 30);
   // A TCP 10 px left of the image (arrows pointing right stay partly visible).
   const Vector3d p_near = cam.Unproject(-10.0, 128.0, 0.9);
-  const CueResult near = MakeAxisCue(cam, p_near, {});
+  const AxisCueResult near = MakeAxisCue(cam, p_near, {});
   EXPECT_FALSE(near.geometry.origin_in_image);
   EXPECT_EQ(near.image.width, 256);
   EXPECT_EQ(near.image.height, 256);
@@ -226,9 +226,9 @@ TEST(AxisCueTest, OriginOutsideImageIsClipped) {
   // nothing breaks.
   const Vector3d p_far = cam.X_WC * Vector3d(0.3, 0.2, 1e-5);
   for (bool normalize : {true, false}) {
-    CueConfig config;
+    AxisCueConfig config;
     config.normalize = normalize;
-    const CueResult far = MakeAxisCue(cam, p_far, config);
+    const AxisCueResult far = MakeAxisCue(cam, p_far, config);
     EXPECT_FALSE(far.geometry.tcp_behind_camera);
     EXPECT_FALSE(far.geometry.origin_in_image);
     EXPECT_GT(far.geometry.origin_px.norm(), 1e6);
@@ -238,8 +238,8 @@ TEST(AxisCueTest, OriginOutsideImageIsClipped) {
 
 TEST(AxisCueTest, SameInputsSameBytes) {
   const Camera cam = MakeCamera({0.5, 0, 0.1}, 0.9, 12, 33);
-  const CueResult a = MakeAxisCue(cam, {0.52, 0.03, 0.11}, {});
-  const CueResult b = MakeAxisCue(cam, {0.52, 0.03, 0.11}, {});
+  const AxisCueResult a = MakeAxisCue(cam, {0.52, 0.03, 0.11}, {});
+  const AxisCueResult b = MakeAxisCue(cam, {0.52, 0.03, 0.11}, {});
   EXPECT_TRUE(a.image == b.image);
   // DrawCue reuses the output buffer.
   core::Image out;
@@ -252,7 +252,7 @@ TEST(AxisCueTest, SameInputsSameBytes) {
 
 TEST(AxisCueTest, InvalidConfigThrows) {
   const Camera cam = MakeCamera({0.5, 0, 0.1}, 0.9, 0, 30);
-  CueConfig c;
+  AxisCueConfig c;
   c.epsilon_m = 0.0;
   EXPECT_THROW(ComputeCueGeometry(cam, {0.5, 0, 0.1}, c), InputError);
   c = {};

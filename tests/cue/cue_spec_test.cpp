@@ -5,7 +5,10 @@
 #include <nlohmann/json.hpp>
 
 #include "axisbench/core/rng.hpp"
+#include "axisbench/cue/axis_cue.hpp"
 #include "axisbench/cue/cue.hpp"
+#include "axisbench/cue/plucker.hpp"
+#include "axisbench/cue/trace.hpp"
 #include "common/errors.hpp"
 
 namespace axisbench::cue {
@@ -31,29 +34,29 @@ TEST(CueSpecTest, PresetsRoundTripThroughJson) {
   }
   EXPECT_EQ(DefaultCues().size(), 1u);
   EXPECT_EQ(DefaultCues()[0], Preset("axis_cue"));
-  EXPECT_EQ(Preset("plucker").channels(), 6);
-  EXPECT_TRUE(Preset("reticle").needs_depth());
-  EXPECT_TRUE(Preset("axis_overlay").needs_rgb());
-  EXPECT_FALSE(Preset("axis_cue").needs_rgb());
-  EXPECT_EQ(Preset("trace").history(), 10);
+  EXPECT_EQ(Preset("plucker").format().channels, 6);
+  EXPECT_TRUE(Preset("reticle").needs().depth);
+  EXPECT_TRUE(Preset("axis_overlay").needs().rgb);
+  EXPECT_FALSE(Preset("axis_cue").needs().rgb);
+  EXPECT_EQ(Preset("trace").needs().history, 10);
 }
 
 // Each ablation preset equals axis_cue but for the one setting it ablates.
 TEST(CueSpecTest, AblationPresetsDifferFromAxisCueInExactlyOneSetting) {
   const CueSpec base = Preset("axis_cue");
-  EXPECT_EQ(base.axis, CueConfig{});
-  EXPECT_EQ(base.axis.anchor, CueAnchor::kEef);
-  EXPECT_TRUE(base.axis.normalize);
-  EXPECT_EQ(base.axis.inject, CueInject::kConcat);
-  CueConfig overlay = base.axis, center = base.axis, raw = base.axis;
+  EXPECT_EQ(base.config_as<AxisCueConfig>(), AxisCueConfig{});
+  EXPECT_EQ(base.config_as<AxisCueConfig>().anchor, CueAnchor::kEef);
+  EXPECT_TRUE(base.config_as<AxisCueConfig>().normalize);
+  EXPECT_EQ(base.config_as<AxisCueConfig>().inject, CueInject::kConcat);
+  AxisCueConfig overlay = base.config_as<AxisCueConfig>(), center = base.config_as<AxisCueConfig>(), raw = base.config_as<AxisCueConfig>();
   overlay.inject = CueInject::kOverlay;
   center.anchor = CueAnchor::kCenter;
   raw.normalize = false;
-  EXPECT_EQ(Preset("axis_overlay").axis, overlay);
-  EXPECT_EQ(Preset("axis_center").axis, center);
-  EXPECT_EQ(Preset("axis_raw").axis, raw);
+  EXPECT_EQ(Preset("axis_overlay").config_as<AxisCueConfig>(), overlay);
+  EXPECT_EQ(Preset("axis_center").config_as<AxisCueConfig>(), center);
+  EXPECT_EQ(Preset("axis_raw").config_as<AxisCueConfig>(), raw);
   for (const char* n : {"axis_overlay", "axis_center", "axis_raw"}) {
-    EXPECT_EQ(Preset(n).type, CueType::kAxis);
+    EXPECT_EQ(Preset(n).type, &AxisCueType());
   }
 }
 
@@ -64,9 +67,9 @@ TEST(CueSpecTest, AblationPresetsChangeOnlyTheirPropertyOfTheDrawnCue) {
   cam.intrinsics = core::Intrinsics::FromVerticalFov(55.0, 128, 128);
   cam.X_WC = core::OrbitCamera({0.5, 0.0, 0.0}, 1.1, 15.0, 40.0);
   const Eigen::Vector3d p(0.42, 0.08, 0.12);
-  const CueGeometry g0 = ComputeCueGeometry(cam, p, Preset("axis_cue").axis);
-  const CueGeometry gc = ComputeCueGeometry(cam, p, Preset("axis_center").axis);
-  const CueGeometry gr = ComputeCueGeometry(cam, p, Preset("axis_raw").axis);
+  const CueGeometry g0 = ComputeCueGeometry(cam, p, Preset("axis_cue").config_as<AxisCueConfig>());
+  const CueGeometry gc = ComputeCueGeometry(cam, p, Preset("axis_center").config_as<AxisCueConfig>());
+  const CueGeometry gr = ComputeCueGeometry(cam, p, Preset("axis_raw").config_as<AxisCueConfig>());
   EXPECT_GT((g0.origin_px - gc.origin_px).norm(), 5.0);
   EXPECT_EQ(gc.origin_px, Eigen::Vector2d(63.5, 63.5));
   EXPECT_EQ(gr.origin_px, g0.origin_px);
@@ -108,10 +111,10 @@ TEST(CueSpecTest, ParsesCustomCuesAndNamesTheBadKey) {
       {"name": "thin_axes", "type": "axis", "anchor": "center", "thickness_px": 1}])");
   const auto cues = ParseCueList(core::JsonPath(list, "t.json", "cues"));
   ASSERT_EQ(cues.size(), 3u);
-  EXPECT_EQ(cues[1].trace.length, 4);
-  EXPECT_EQ(cues[1].trace.rgb, (Rgb{0, 255, 255}));
-  EXPECT_EQ(cues[2].axis.anchor, CueAnchor::kCenter);
-  EXPECT_EQ(cues[2].axis.thickness_px, 1);
+  EXPECT_EQ(cues[1].config_as<TraceCueConfig>().length, 4);
+  EXPECT_EQ(cues[1].config_as<TraceCueConfig>().rgb, (Rgb{0, 255, 255}));
+  EXPECT_EQ(cues[2].config_as<AxisCueConfig>().anchor, CueAnchor::kCenter);
+  EXPECT_EQ(cues[2].config_as<AxisCueConfig>().thickness_px, 1);
   for (const auto& c : cues) {
     EXPECT_EQ(ParseCueSpec(core::JsonPath(CueSpecToJson(c), "x")), c);
   }
@@ -135,16 +138,16 @@ TEST(CueSpecTest, ParsesCustomCuesAndNamesTheBadKey) {
 }
 
 TEST(CueSpecTest, PluckerSizeIsParsedValidatedAndRoundTripped) {
-  EXPECT_EQ(Preset("plucker").plucker.size_px, 0);  // the camera's resolution
-  EXPECT_EQ(Preset("plucker_64").plucker.size_px, 64);
-  EXPECT_EQ(Preset("plucker_64").type, CueType::kPlucker);
+  EXPECT_EQ(Preset("plucker").config_as<PluckerCueConfig>().size_px, 0);  // the camera's resolution
+  EXPECT_EQ(Preset("plucker_64").config_as<PluckerCueConfig>().size_px, 64);
+  EXPECT_EQ(Preset("plucker_64").type, &PluckerCueType());
   EXPECT_EQ(CueSpecToJson(Preset("plucker_64"))["size_px"], 64);
   const core::Json list =
       core::Json::parse(R"([{"name": "rays_37", "type": "plucker", "size_px": 37},
                             {"name": "rays", "type": "plucker"}])");
   const auto cues = ParseCueList(core::JsonPath(list, "t.json", "cues"));
-  EXPECT_EQ(cues[0].plucker.size_px, 37);
-  EXPECT_EQ(cues[1].plucker.size_px, 0);
+  EXPECT_EQ(cues[0].config_as<PluckerCueConfig>().size_px, 37);
+  EXPECT_EQ(cues[1].config_as<PluckerCueConfig>().size_px, 0);
   for (const auto& c : cues) EXPECT_EQ(ParseCueSpec(core::JsonPath(CueSpecToJson(c), "x")), c);
   // Files of earlier versions list plucker without size_px: the camera's resolution.
   const core::Json old = core::Json::parse(R"({"name": "plucker", "type": "plucker"})");
@@ -163,7 +166,7 @@ TEST(CueSpecTest, PluckerSizeIsParsedValidatedAndRoundTripped) {
   EXPECT_NE(error(R"([{"name": "p", "type": "plucker", "size": 64}])").find("size"),
             std::string::npos);
   CueSpec s = Preset("plucker_64");
-  s.plucker.size_px = -3;
+  s.config_as<PluckerCueConfig>().size_px = -3;
   const std::string m = MessageOf([&] { ValidateCueSpec(s, "where"); });
   EXPECT_NE(m.find("where: size_px must be"), std::string::npos) << m;
   EXPECT_NE(BuiltinCueList().find("plucker, plucker_64"), std::string::npos);
@@ -171,10 +174,10 @@ TEST(CueSpecTest, PluckerSizeIsParsedValidatedAndRoundTripped) {
 
 TEST(CueSpecTest, SelectPrefersTheDefinedListThenPresets) {
   CueSpec mine = Preset("trace");
-  mine.trace.length = 3;
+  mine.config_as<TraceCueConfig>().length = 3;
   const auto picked = SelectCues({"trace", "plucker"}, {mine});
   ASSERT_EQ(picked.size(), 2u);
-  EXPECT_EQ(picked[0].trace.length, 3);
+  EXPECT_EQ(picked[0].config_as<TraceCueConfig>().length, 3);
   EXPECT_EQ(picked[1], Preset("plucker"));
   EXPECT_NE(MessageOf([] { SelectCues({"laser"}, {}); }).find("unknown cue 'laser'"),
             std::string::npos);

@@ -76,7 +76,7 @@ TEST(PerturbCameraTest, CueAnchorMovesToWhereThePerturbedCameraProjects) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     core::Rng rng(seed);
     const Camera perturbed = PerturbCamera(cam, {.rotation_deg = 6.0, .translation_cm = 3.0}, rng);
-    const CueResult cue = MakeAxisCue(perturbed, p_tcp, {});
+    const AxisCueResult cue = MakeAxisCue(perturbed, p_tcp, {});
     std::vector<testing::MeasuredArrow> arrows;
     const Vector2d predicted = *perturbed.Project(p_tcp);
     for (int k = 0; k < 3; ++k) {

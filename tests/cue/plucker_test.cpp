@@ -70,10 +70,7 @@ TEST(PluckerTest, OwnResolutionGivesTheRaysOfTheScaledCamera) {
                       .width = 256,
                       .height = 192};
     cam.X_WC = core::OrbitCamera({0.5, 0.0, 0.05}, 1.3, rng.Uniform(-45, 45), 45.0);
-    CueSpec spec;
-    spec.name = "p";
-    spec.type = CueType::kPlucker;
-    spec.plucker.size_px = size;
+    CueSpec spec = MakeCueSpec("p", PluckerCueConfig{.size_px = size});
     CueInputs in;
     in.camera = cam;
     CueOutput out;
@@ -110,7 +107,7 @@ TEST(PluckerTest, OwnResolutionGivesTheRaysOfTheScaledCamera) {
     EXPECT_LE((*back - Eigen::Vector2d(-0.5 + half_u, -0.5 + half_v)).norm(), 1e-3);
 
     // size_px 0 is the camera's own grid, bit for bit ComputePluckerRays.
-    spec.plucker.size_px = 0;
+    spec.config_as<PluckerCueConfig>().size_px = 0;
     ComputeCue(spec, in, &out);
     std::vector<float> full;
     ComputePluckerRays(cam, &full);

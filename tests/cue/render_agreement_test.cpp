@@ -48,7 +48,7 @@ TEST(RenderCueAgreementTest, ArrowsMeetAtTheRenderedTcp) {
     ASSERT_GT(n, 0);
     centroid /= n;
 
-    const CueResult cue = MakeAxisCue(camera, p_tcp, {});
+    const AxisCueResult cue = MakeAxisCue(camera, p_tcp, {});
     std::vector<testing::MeasuredArrow> arrows;
     for (int k = 0; k < 3; ++k) {
       if (cue.geometry.axes[k].status != AxisStatus::kDrawn) continue;

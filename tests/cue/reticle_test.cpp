@@ -56,7 +56,7 @@ double CameraZ(const core::Camera& cam, const Eigen::Vector3d& p) {
 
 TEST(ReticleTest, LineStartsAtTcpAndEndsOnTheFirstSurfaceTheDepthShows) {
   const core::Camera cam = SceneCamera();
-  const ReticleConfig config;
+  const ReticleCueConfig config;
   struct Case {
     double box_z;
     Eigen::Vector3d tcp;
@@ -102,7 +102,7 @@ TEST(ReticleTest, ColourFollowsGripperOpening) {
   const core::Camera cam = SceneCamera();
   const std::vector<float> depth = PlaneDepth(cam, 0.0);
   const core::Pose X = TcpPointingDown({0.5, 0.0, 0.3});
-  ReticleConfig config;
+  ReticleCueConfig config;
   const ReticleGeometry open = ComputeReticleGeometry(cam, X, depth, 1.0, config);
   const ReticleGeometry closed = ComputeReticleGeometry(cam, X, depth, 0.0, config);
   const ReticleGeometry half = ComputeReticleGeometry(cam, X, depth, 0.5, config);
@@ -120,7 +120,7 @@ TEST(ReticleTest, ColourFollowsGripperOpening) {
 TEST(ReticleTest, NoSurfaceInRangeMeansNoCrosshair) {
   const core::Camera cam = SceneCamera();
   const std::vector<float> depth(kSize * kSize, 0.0f);  // background everywhere
-  ReticleConfig config;
+  ReticleCueConfig config;
   config.max_range_m = 0.2;
   const ReticleGeometry g =
       ComputeReticleGeometry(cam, TcpPointingDown({0.5, 0.0, 0.3}), depth, 1.0, config);

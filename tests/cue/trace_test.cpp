@@ -36,7 +36,7 @@ double NearestLitPx(const core::Image& img, const Eigen::Vector2d& p, int radius
 
 TEST(TraceTest, PassesThroughTheLastNProjectedTcpPositionsOnly) {
   const core::Camera cam = TopCamera();
-  TraceConfig config;  // N = 10
+  TraceCueConfig config;  // N = 10
   // 5 old points far to one side, then 10 along an arc elsewhere.
   std::vector<Eigen::Vector3d> history;
   for (int i = 0; i < 5; ++i) history.emplace_back(0.35, -0.15 + 0.01 * i, 0.05);
@@ -73,7 +73,7 @@ TEST(TraceTest, OnePointIsADotAndEmptyHistoryThrows) {
   DrawTrace(cam, one, {}, &img);
   EXPECT_LE(NearestLitPx(img, *cam.Project(one[0]), 2), kThroughTolPx);
   EXPECT_THROW(DrawTrace(cam, {}, {}, &img), InputError);
-  TraceConfig bad;
+  TraceCueConfig bad;
   bad.length = 0;
   EXPECT_THROW(DrawTrace(cam, one, bad, &img), InputError);
 }

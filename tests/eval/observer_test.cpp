@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "axisbench/core/resources.hpp"
+#include "axisbench/cue/axis_cue.hpp"
 #include "axisbench/cue/plucker.hpp"
 #include "axisbench/cue/reticle.hpp"
 #include "axisbench/cue/trace.hpp"
@@ -64,7 +65,7 @@ TEST_F(ObserverTest, ZeroPerturbationCuesUseTheTrueCamerasAndAPerturbationIsFixe
   EXPECT_EQ(f.wrist.cue_camera.X_WC.matrix(), f.wrist.camera.X_WC.matrix());
   ASSERT_EQ(observer.CueIndex("axis_cue"), 0);
   const core::Image cue = f.front.cues[0].image;
-  EXPECT_EQ(cue, cue::MakeAxisCue(f.front.camera, f.ee_pos, cue::CueConfig{}).image);
+  EXPECT_EQ(cue, cue::MakeAxisCue(f.front.camera, f.ee_pos, cue::AxisCueConfig{}).image);
   // A 10 degree azimuth offset moves the front camera about the orbit target.
   Observer straight(task_, world_);
   EXPECT_GT((straight.FrontCamera().X_WC.translation() - f.front.camera.X_WC.translation()).norm(),
@@ -178,7 +179,7 @@ TEST_F(ObserverTest, ReticleEndsWhereTheRenderedDepthShowsTheScene) {
   config.cue_list = Presets({"reticle"});
   Observer observer(task_, world_, config);
   const Frame& f = observer.Observe(world_);
-  const cue::ReticleConfig rc;
+  const cue::ReticleCueConfig rc;
   for (const View* v : {&f.front, &f.wrist}) {
     const cue::ReticleGeometry g = cue::ComputeReticleGeometry(
         v->cue_camera, world_.TcpPose(), v->depth, f.gripper_opening, rc);
@@ -215,13 +216,13 @@ TEST_F(ObserverTest, TraceFollowsTheTcpOverTheLastStepsOfTheEpisode) {
   const Frame& f = observer.Observe(world_);
   visited.push_back(world_.TcpPose().translation());
   core::Image expected;
-  cue::DrawTrace(f.front.cue_camera, visited, cue::TraceConfig{}, &expected);
+  cue::DrawTrace(f.front.cue_camera, visited, cue::TraceCueConfig{}, &expected);
   EXPECT_EQ(f.front.cues[0].image, expected);
   // A new episode starts a new trace: one dot.
   observer.SetEpisode(0.0, {}, 1);
   const Frame& g = observer.Observe(world_);
   cue::DrawTrace(g.front.cue_camera, std::vector<Eigen::Vector3d>{world_.TcpPose().translation()},
-                 cue::TraceConfig{}, &expected);
+                 cue::TraceCueConfig{}, &expected);
   EXPECT_EQ(g.front.cues[0].image, expected);
 }
 

@@ -12,6 +12,7 @@
 #include "axisbench/core/error.hpp"
 #include "axisbench/core/resources.hpp"
 #include "axisbench/core/rng.hpp"
+#include "axisbench/cue/reticle.hpp"
 #include "common/errors.hpp"
 
 namespace axisbench::eval {
@@ -23,7 +24,7 @@ TEST(SweepTest, CuesListSetsTheObservationsCuesAndRoundTrips) {
   const SweepSpec s = ParseSweep(j, "s.json");
   ASSERT_TRUE(s.observation.cue_list.has_value());
   ASSERT_EQ(s.observation.cue_list->size(), 2u);
-  EXPECT_EQ((*s.observation.cue_list)[1].reticle.crosshair_px, 3.0);
+  EXPECT_EQ((*s.observation.cue_list)[1].config_as<cue::ReticleCueConfig>().crosshair_px, 3.0);
   const SweepSpec back = ParseSweep(SweepToJson(s), "round trip");
   EXPECT_EQ(back.observation.cue_list, s.observation.cue_list);
   // Without the key the task's list applies.

@@ -4,6 +4,8 @@
 #include <nlohmann/json.hpp>
 
 #include "axisbench/core/error.hpp"
+#include "axisbench/cue/plucker.hpp"
+#include "axisbench/cue/trace.hpp"
 #include "axisbench/task/task_spec.hpp"
 #include "common/errors.hpp"
 
@@ -29,9 +31,9 @@ TEST(TaskCuesTest, DefaultIsAxisCueAndAListParsesAndRoundTrips) {
   j["cues"] = Json::parse(R"(["plucker", {"name": "short", "type": "trace", "length": 3}])");
   const TaskSpec t = ParseTask(j, "tiny.json");
   ASSERT_EQ(t.cues.size(), 2u);
-  EXPECT_EQ(t.cues[0].type, cue::CueType::kPlucker);
+  EXPECT_EQ(t.cues[0].type, &cue::PluckerCueType());
   EXPECT_EQ(t.cues[1].name, "short");
-  EXPECT_EQ(t.cues[1].trace.length, 3);
+  EXPECT_EQ(t.cues[1].config_as<cue::TraceCueConfig>().length, 3);
   const Json back = TaskToJson(t);
   EXPECT_EQ(ParseTask(back, "round trip").cues, t.cues);
   EXPECT_EQ(back["cues"][1]["length"], 3);

@@ -41,7 +41,7 @@ enum class CueInject {
 };
 
 // Cue settings; the defaults suit 256 x 256 images.
-struct CueConfig {
+struct AxisCueConfig {
   CueAnchor anchor = CueAnchor::kEef;
   bool normalize = true;
   CueInject inject = CueInject::kConcat;
@@ -53,7 +53,7 @@ struct CueConfig {
   double epsilon_m = 0.05;         // finite-difference step along each axis, metres
   double min_projected_px = 1.0;   // an axis whose epsilon step projects shorter is omitted
 
-  bool operator==(const CueConfig&) const = default;
+  bool operator==(const AxisCueConfig&) const = default;
 };
 
 enum class AxisStatus {
@@ -81,29 +81,35 @@ struct CueGeometry {
   std::array<AxisArrow, 3> axes;  // x, y, z
 };
 
-// Throws InputError("<where>: <key> must be ..., got ...") for a non-positive length,
-// thickness, epsilon, ...
-void ValidateCueConfig(const CueConfig& config, const std::string& where = "cue config");
+// The row of the axis type (cue_type.hpp): presets axis_cue, axis_overlay, axis_center,
+// axis_raw; format uint8 x 3, kind "image" (concat) or "overlay"; needs the RGB for overlay.
+struct CueType;
+const CueType& AxisCueType();
+
+// Throws InputError("<where>: <key> must be in ..., got ...") for a parameter out of its range
+// (the same ranges ParseCueSpec applies): length_px (0, 10000], metres_per_arrow (0, 100],
+// thickness_px [1, 100], tip_px [0, 10000], epsilon_m (0, 100], min_projected_px [0, 10000].
+void ValidateAxisCueConfig(const AxisCueConfig& config, const std::string& where = "cue config");
 
 // The arrows of the cue of `camera` for a TCP at `p_W_tcp` (world frame, metres).
-// Throws InputError for an invalid config (non-positive length, thickness, epsilon, ...).
+// Throws InputError for an invalid config (ValidateAxisCueConfig).
 CueGeometry ComputeCueGeometry(const core::Camera& camera, const Eigen::Vector3d& p_W_tcp,
-                               const CueConfig& config);
+                               const AxisCueConfig& config);
 
 // Draws `geometry` into `out` (made geometry.width x geometry.height, its buffer reused):
 // on black for kConcat, onto a copy of `rgb` for kOverlay (where no arrow is, the RGB shows;
 // where one is, the cue's pixel replaces it). Throws InputError if kOverlay is asked without an
 // `rgb` of the geometry's size.
-void DrawCue(const CueGeometry& geometry, const CueConfig& config, const core::Image* rgb,
+void DrawCue(const CueGeometry& geometry, const AxisCueConfig& config, const core::Image* rgb,
              core::Image* out);
 
-struct CueResult {
+struct AxisCueResult {
   core::Image image;
   CueGeometry geometry;
 };
 
 // ComputeCueGeometry then DrawCue. `rgb` is needed (and only read) for kOverlay.
-CueResult MakeAxisCue(const core::Camera& camera, const Eigen::Vector3d& p_W_tcp,
-                      const CueConfig& config, const core::Image* rgb = nullptr);
+AxisCueResult MakeAxisCue(const core::Camera& camera, const Eigen::Vector3d& p_W_tcp,
+                      const AxisCueConfig& config, const core::Image* rgb = nullptr);
 
 }  // namespace axisbench::cue

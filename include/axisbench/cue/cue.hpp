@@ -27,9 +27,10 @@ struct CueInputs {
   std::span<const Eigen::Vector3d> tcp_history;
 };
 
+// One frame of one cue; which member holds it follows from the spec's format (cue_type.hpp).
 struct CueOutput {
-  core::Image image;          // image cues: H x W x 3 uint8, the view's size
-  std::vector<float> values;  // plucker: values_height x values_width x 6 float32, row-major
+  core::Image image;          // uint8 cues: H x W x 3, the view's size
+  std::vector<float> values;  // float32 cues: values_height x values_width x channels, row-major
   int values_width = 0;       // the grid `values` covers (the view's size, or the cue's own)
   int values_height = 0;
 
@@ -38,8 +39,12 @@ struct CueOutput {
   std::vector<int> FrameShape(const CueSpec& spec) const;
 };
 
-// Computes `spec` into `out` (buffers reused). Throws InputError if an input the type needs is
-// missing or of the wrong size, or the spec's parameters are invalid.
+// Computes `spec` into `out` (buffers reused) through its type's row. Throws InputError if an
+// input the type needs is missing or of the wrong size (the spec was validated when made).
 void ComputeCue(const CueSpec& spec, const CueInputs& inputs, CueOutput* out);
+
+// The picture of a computed frame that `axisbench render` writes: the row's preview (plucker:
+// its direction image), else the uint8 image itself.
+void CuePreview(const CueSpec& spec, const CueOutput& output, core::Image* preview);
 
 }  // namespace axisbench::cue

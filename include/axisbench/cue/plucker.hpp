@@ -9,8 +9,22 @@
 
 #include "axisbench/core/camera.hpp"
 #include "axisbench/core/image.hpp"
+#include "axisbench/cue/cue_type.hpp"
 
 namespace axisbench::cue {
+
+// The plucker rays: those of the pixel centres of a size_px x size_px grid covering the
+// view's image (the camera's intrinsics resized, core::Intrinsics::Resized), or of the
+// camera's own pixels when size_px is 0.
+struct PluckerCueConfig {
+  int size_px = 0;  // square grid edge, pixels (0: the camera's width x height; else 1..4096)
+
+  bool operator==(const PluckerCueConfig&) const = default;
+};
+
+// The row of the plucker type (cue_type.hpp): presets plucker (size_px 0) and plucker_64;
+// float32 x 6 "rays" on the grid; its preview is PluckerDirectionImage.
+const CueType& PluckerCueType();
 
 // Fills `out` with H * W * 6 values (resized), H x W the camera's intrinsics' size.
 void ComputePluckerRays(const core::Camera& camera, std::vector<float>* out);
