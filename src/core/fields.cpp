@@ -138,7 +138,9 @@ void ReadRow(const FieldRow& row, const JsonPath& j, void* object) {
       row.read(v, m);
       break;
     case Kind::kInline:
-      break;  // handled above
+    case Kind::kCheck:
+    case Kind::kAfterRead:
+      break;  // handled by ReadObject
   }
 }
 
@@ -197,6 +199,9 @@ void WriteRow(const FieldRow& row, const void* object, Json& out) {
     case Kind::kCustom:
       out[row.key] = row.write(m);
       break;
+    case Kind::kCheck:
+    case Kind::kAfterRead:
+      break;  // not fields
   }
 }
 
@@ -264,6 +269,9 @@ void ValidateRow(const FieldRow& row, const void* object, const FieldScope& scop
         row.check(m, row.whole_struct ? scope : scope.Child(row.key));
       }
       break;
+    case Kind::kCheck:
+    case Kind::kAfterRead:
+      break;  // run by ValidateObject
   }
 }
 
@@ -334,6 +342,7 @@ FieldRow& FieldListBase::Last() {
 std::vector<std::string> FieldListBase::Keys() const {
   std::vector<std::string> keys;
   for (const FieldRow& row : rows_) {
+    if (row.kind == Kind::kCheck || row.kind == Kind::kAfterRead) continue;
     if (row.kind == Kind::kInline) {
       for (auto& k : row.sub->Keys()) keys.push_back(std::move(k));
     } else {
@@ -352,21 +361,26 @@ void FieldListBase::ReadObject(const JsonPath& json, void* object, bool check_ke
     json.RequireKeys(views);
   }
   for (const auto& hook : before_read_) hook(json);
-  for (const FieldRow& row : rows_) ReadRow(row, json, object);
-  for (const auto& hook : after_read_) hook(json, object);
   const FieldScope scope(json);
   for (const FieldRow& row : rows_) {
-    // A custom row's own check runs on read too (the same rule either way).
-    if (row.kind == Kind::kCustom && row.check && (!row.applies || row.applies(object))) {
-      void* m = Member(row, object);
-      row.check(m, row.whole_struct ? scope : scope.Child(row.key));
+    if (row.kind == Kind::kAfterRead) {
+      row.read(json, object);
+    } else if (row.kind == Kind::kCheck) {
+      row.check(object, scope);
+    } else {
+      ReadRow(row, json, object);
+      // A custom row's own check runs on read too (the same rule either way).
+      if (row.kind == Kind::kCustom && row.check && (!row.applies || row.applies(object))) {
+        void* m = Member(row, object);
+        row.check(m, row.whole_struct ? scope : scope.Child(row.key));
+      }
     }
   }
-  for (const auto& check : checks_) check(object, scope);
 }
 
 void FieldListBase::WriteObject(const void* object, Json& out) const {
   for (const FieldRow& row : rows_) {
+    if (row.kind == Kind::kCheck || row.kind == Kind::kAfterRead) continue;
     if (row.applies && !row.applies(object)) continue;
     WriteRow(row, object, out);
   }
@@ -374,10 +388,14 @@ void FieldListBase::WriteObject(const void* object, Json& out) const {
 
 void FieldListBase::ValidateObject(const void* object, const FieldScope& scope) const {
   for (const FieldRow& row : rows_) {
+    if (row.kind == Kind::kAfterRead) continue;
+    if (row.kind == Kind::kCheck) {
+      row.check(object, scope);
+      continue;
+    }
     if (row.applies && !row.applies(object)) continue;
     ValidateRow(row, object, scope);
   }
-  for (const auto& check : checks_) check(object, scope);
 }
 
 }  // namespace axisbench::core

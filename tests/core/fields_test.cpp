@@ -290,6 +290,28 @@ TEST(FieldListTest, HooksSeeTheJson) {
             "p.json: other: unknown key (allowed: a, b, note)");
 }
 
+TEST(FieldListTest, ChecksRunWhereTheyAreListed) {
+  struct Two {
+    double a = 0, b = 0;
+  };
+  static const FieldList<Two> list = FieldList<Two>()
+                                         .Number("a", &Two::a, Range::Any())
+                                         .Check([](const Two& t, const FieldScope& scope) {
+                                           if (t.a < 0) scope.Fail("a", "negative");
+                                         })
+                                         .Number("b", &Two::b, Range::Closed(0.0, 1.0));
+  // Both are wrong; the check listed before b fails first, reading and validating alike.
+  const Json both = Json::parse(R"({"a": -1, "b": 5})");
+  EXPECT_EQ(MessageOf([&] { list.Read(JsonPath(both, "t.json")); }), "t.json: a: negative");
+  EXPECT_EQ(MessageOf([&] { list.Validate(Two{-1, 5}, "two"); }), "two: a: negative");
+  EXPECT_EQ(MessageOf([&] {
+              list.Validate(Two{1, 5}, "two");
+            }),
+            "two: b: value 5 out of range [0, 1]");
+  EXPECT_EQ(list.Keys(), (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(list.Write(Two{0.5, 0.25}), Json::parse(R"({"a": 0.5, "b": 0.25})"));
+}
+
 TEST(RangeTest, OpenAndClosedEnds) {
   EXPECT_TRUE(Range::Closed(0, 1).Contains(0));
   EXPECT_TRUE(Range::Closed(0, 1).Contains(1));

@@ -119,6 +119,8 @@ struct FieldRow {
     kInline,          // a nested field-listed struct whose keys sit in this object
     kArray,           // std::vector of a field-listed struct, JSON array of objects
     kCustom,          // read/write/check functions
+    kCheck,           // not a field: a check of the whole struct (`check`), in list order
+    kAfterRead,       // not a field: a hook run while reading (`read`), in list order
   };
   Kind kind = Kind::kNumber;
   std::string key;  // empty for kInline
@@ -169,8 +171,6 @@ class FieldListBase {
   std::vector<FieldRow> rows_;
   std::vector<std::string> extra_keys_;
   std::vector<std::function<void(const JsonPath&)>> before_read_;
-  std::vector<std::function<void(const JsonPath&, void*)>> after_read_;
-  std::vector<std::function<void(const void*, const FieldScope&)>> checks_;
 };
 
 template <typename T>
@@ -322,11 +322,16 @@ class FieldList : public FieldListBase {
   }
 
   // --- the struct as a whole ---------------------------------------------------------------
-  // A check across fields, run after reading (the scope then knows what the JSON gave) and by
+  // Checks and AfterRead hooks run where they are listed: reading runs each once the fields
+  // (and hooks) listed before it are done, so a check placed early fails before later fields
+  // are read; Validate runs the checks in list order too.
+  //
+  // A check across fields, run while reading (the scope then knows what the JSON gave) and by
   // Validate. It throws through scope.Fail(key, what).
   FieldList& Check(std::function<void(const T&, const FieldScope&)> check) {
-    checks_.push_back(
-        [check](const void* o, const FieldScope& s) { check(*static_cast<const T*>(o), s); });
+    FieldRow& r = Add(Row(FieldRow::Kind::kCheck, "", "", [](void* o) { return o; }));
+    r.whole_struct = true;
+    r.check = [check](const void* o, const FieldScope& s) { check(*static_cast<const T*>(o), s); };
     return *this;
   }
   // Runs on the JSON object before any field is read (keys that exclude each other, say).
@@ -334,9 +339,11 @@ class FieldList : public FieldListBase {
     before_read_.push_back(std::move(hook));
     return *this;
   }
-  // Runs after the fields are read, before the checks (defaults that depend on the JSON).
+  // Runs while reading, after the fields listed before it (defaults that depend on the JSON);
+  // Validate skips it.
   FieldList& AfterRead(std::function<void(const JsonPath&, T&)> hook) {
-    after_read_.push_back([hook](const JsonPath& j, void* o) { hook(j, *static_cast<T*>(o)); });
+    FieldRow& r = Add(Row(FieldRow::Kind::kAfterRead, "", "", [](void* o) { return o; }));
+    r.read = [hook](const JsonPath& j, void* o) { hook(j, *static_cast<T*>(o)); };
     return *this;
   }
   // Accepts `key` without a field of this list (its reader reads it elsewhere).
