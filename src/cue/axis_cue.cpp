@@ -23,27 +23,30 @@ constexpr int kLineType = cv::LINE_8;
 // The one field list of AxisCueConfig: parse, validate and write all come from it.
 constexpr double kMaxPixels = 10000.0;  // plausibility bound of pixel parameters
 constexpr double kMaxMetres = 100.0;    // of lengths in metres
-const fields::Choices<CueAnchor> kAnchors = {{CueAnchor::kEef, "eef"},
-                                             {CueAnchor::kCenter, "center"}};
-const fields::Choices<CueInject> kInjects = {{CueInject::kConcat, "concat"},
-                                             {CueInject::kOverlay, "overlay"}};
-const auto kFields = [](auto& c, auto& v) {
-  v.Choice("anchor", c.anchor, kAnchors);
-  v.Bool("normalize", c.normalize);
-  v.Choice("inject", c.inject, kInjects);
-  v.Number("length_px", c.length_px, fields::AboveTo(0.0, kMaxPixels));
-  v.Number("metres_per_arrow", c.metres_per_arrow, fields::AboveTo(0.0, kMaxMetres));
-  v.Int("thickness_px", c.thickness_px, fields::Closed(1, 100));
-  v.Number("tip_px", c.tip_px, fields::Closed(0.0, kMaxPixels));
-  v.Number("epsilon_m", c.epsilon_m, fields::AboveTo(0.0, kMaxMetres));
-  v.Number("min_projected_px", c.min_projected_px, fields::Closed(0.0, kMaxPixels));
-};
-const auto kNoExtra = [](const AxisCueConfig&, const fields::Fail&) {};
+const core::FieldList<AxisCueConfig>& Fields() {
+  using C = AxisCueConfig;
+  static const core::FieldList<C> list =
+      fields::CueFieldList<C>()
+          .Choice("anchor", &C::anchor, {{CueAnchor::kEef, "eef"}, {CueAnchor::kCenter, "center"}},
+                  "arrows start at the TCP pixel or the image centre")
+          .Bool("normalize", &C::normalize, "every arrow length_px long")
+          .Choice("inject", &C::inject,
+                  {{CueInject::kConcat, "concat"}, {CueInject::kOverlay, "overlay"}},
+                  "own black image, or drawn onto the RGB")
+          .Number("length_px", &C::length_px, core::Range::Positive(kMaxPixels), "px")
+          .Number("metres_per_arrow", &C::metres_per_arrow, core::Range::Positive(kMaxMetres), "m")
+          .Int("thickness_px", &C::thickness_px, 1, 100, "px")
+          .Number("tip_px", &C::tip_px, core::Range::Closed(0.0, kMaxPixels), "px")
+          .Number("epsilon_m", &C::epsilon_m, core::Range::Positive(kMaxMetres), "m")
+          .Number("min_projected_px", &C::min_projected_px, core::Range::Closed(0.0, kMaxPixels),
+                  "px");
+  return list;
+}
 
 }  // namespace
 
 void ValidateAxisCueConfig(const AxisCueConfig& c, const std::string& where) {
-  fields::Check(c, kFields, kNoExtra, fields::WhereFail(where));
+  Fields().Validate(c, where);
 }
 
 namespace {
@@ -184,7 +187,7 @@ const CueType& AxisCueType() {
                  {"axis_overlay", overlay},
                  {"axis_center", center},
                  {"axis_raw", raw}};
-    fields::SetFieldFunctions(&t, kFields, kNoExtra);
+    fields::SetFieldFunctions(&t, Fields());
     t.format = [](const AxisCueConfig& c) {
       return CueFormat{CueDtype::kUint8, 3,
                        c.inject == CueInject::kOverlay ? CueKind::kOverlay : CueKind::kImage};

@@ -12,10 +12,13 @@ namespace {
 
 // The one field list of PluckerCueConfig: parse, validate and write all come from it.
 constexpr int kMaxPluckerSize = 4096;  // pixels, the edge of a plucker grid
-const auto kFields = [](auto& c, auto& v) {
-  v.Int("size_px", c.size_px, fields::Closed(0, kMaxPluckerSize));  // 0: the camera's size
-};
-const auto kNoExtra = [](const PluckerCueConfig&, const fields::Fail&) {};
+const core::FieldList<PluckerCueConfig>& Fields() {
+  static const core::FieldList<PluckerCueConfig> list =
+      fields::CueFieldList<PluckerCueConfig>().Int(
+          "size_px", &PluckerCueConfig::size_px, 0, kMaxPluckerSize,
+          "square grid edge, px (0: the camera's own pixels)");
+  return list;
+}
 
 }  // namespace
 
@@ -74,7 +77,7 @@ const CueType& PluckerCueType() {
     PluckerCueConfig at_64;
     at_64.size_px = 64;  // the bundled BC policy's training resolution
     t.presets = {{"plucker", PluckerCueConfig{}}, {"plucker_64", at_64}};
-    fields::SetFieldFunctions(&t, kFields, kNoExtra);
+    fields::SetFieldFunctions(&t, Fields());
     t.format = [](const PluckerCueConfig&) {
       return CueFormat{CueDtype::kFloat32, 6, CueKind::kRays};
     };

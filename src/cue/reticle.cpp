@@ -26,18 +26,25 @@ std::optional<float> DepthAt(std::span<const float> depth, int w, int h,
 // The one field list of ReticleCueConfig: parse, validate and write all come from it.
 constexpr double kMaxPixels = 10000.0;  // plausibility bound of pixel parameters
 constexpr double kMaxMetres = 100.0;    // of lengths in metres
-const auto kFields = [](auto& c, auto& v) {
-  v.Number("max_range_m", c.max_range_m, fields::AboveTo(0.0, kMaxMetres));
-  v.Number("step_m", c.step_m, fields::AboveTo(0.0, kMaxMetres));
-  v.Number("depth_tolerance_m", c.depth_tolerance_m, fields::Closed(0.0, kMaxMetres));
-  v.Int("thickness_px", c.thickness_px, fields::Closed(1, 100));
-  v.Number("crosshair_px", c.crosshair_px, fields::Closed(0.0, kMaxPixels));
-  v.Color("open_rgb", c.open_rgb);
-  v.Color("closed_rgb", c.closed_rgb);
-};
-const auto kExtra = [](const ReticleCueConfig& c, const fields::Fail& fail) {
-  if (!(c.step_m <= c.max_range_m)) fail("step_m", "in (0, max_range_m]", fields::Str(c.step_m));
-};
+const core::FieldList<ReticleCueConfig>& Fields() {
+  using C = ReticleCueConfig;
+  static const core::FieldList<C> list = [] {
+    core::FieldList<C> l = fields::CueFieldList<C>();
+    l.Number("max_range_m", &C::max_range_m, core::Range::Positive(kMaxMetres), "m")
+        .Number("step_m", &C::step_m, core::Range::Positive(kMaxMetres), "m")
+        .Check([](const C& c, const core::FieldScope& scope) {
+          if (!(c.step_m <= c.max_range_m)) scope.Fail("step_m", "must not exceed max_range_m");
+        })
+        .Number("depth_tolerance_m", &C::depth_tolerance_m, core::Range::Closed(0.0, kMaxMetres),
+                "m")
+        .Int("thickness_px", &C::thickness_px, 1, 100, "px")
+        .Number("crosshair_px", &C::crosshair_px, core::Range::Closed(0.0, kMaxPixels), "px");
+    fields::Colour(l, "open_rgb", &C::open_rgb, "colour, gripper fully open");
+    fields::Colour(l, "closed_rgb", &C::closed_rgb, "colour, gripper fully closed");
+    return l;
+  }();
+  return list;
+}
 
 // ComputeReticleGeometry of a validated config.
 ReticleGeometry Geometry(const core::Camera& camera, const core::Pose& X_W_tcp,
@@ -116,7 +123,7 @@ ReticleGeometry Geometry(const core::Camera& camera, const core::Pose& X_W_tcp,
 }  // namespace
 
 void ValidateReticleCueConfig(const ReticleCueConfig& config, const std::string& where) {
-  fields::Check(config, kFields, kExtra, fields::WhereFail(where));
+  Fields().Validate(config, where);
 }
 
 ReticleGeometry ComputeReticleGeometry(const core::Camera& camera, const core::Pose& X_W_tcp,
@@ -146,7 +153,7 @@ const CueType& ReticleCueType() {
     TypedCueType<ReticleCueConfig> t;
     t.name = "reticle";
     t.presets = {{"reticle", ReticleCueConfig{}}};
-    fields::SetFieldFunctions(&t, kFields, kExtra);
+    fields::SetFieldFunctions(&t, Fields());
     t.format = [](const ReticleCueConfig&) {
       return CueFormat{CueDtype::kUint8, 3, CueKind::kImage};
     };

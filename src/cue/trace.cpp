@@ -14,18 +14,24 @@ namespace {
 
 // The one field list of TraceCueConfig: parse, validate and write all come from it.
 constexpr int kMaxTraceLength = 10000;  // control steps
-const auto kFields = [](auto& c, auto& v) {
-  v.Int("length", c.length, fields::Closed(1, kMaxTraceLength));
-  v.Int("thickness_px", c.thickness_px, fields::Closed(1, 100));
-  v.Number("min_brightness", c.min_brightness, fields::AboveTo(0.0, 1.0));
-  v.Color("rgb", c.rgb);
-};
-const auto kNoExtra = [](const TraceCueConfig&, const fields::Fail&) {};
+const core::FieldList<TraceCueConfig>& Fields() {
+  using C = TraceCueConfig;
+  static const core::FieldList<C> list = [] {
+    core::FieldList<C> l = fields::CueFieldList<C>();
+    l.Int("length", &C::length, 1, kMaxTraceLength, "control steps, the current one included")
+        .Int("thickness_px", &C::thickness_px, 1, 100, "px")
+        .Number("min_brightness", &C::min_brightness, core::Range::Positive(1.0),
+                "of the oldest possible segment");
+    fields::Colour(l, "rgb", &C::rgb, "colour at full brightness");
+    return l;
+  }();
+  return list;
+}
 
 }  // namespace
 
 void ValidateTraceCueConfig(const TraceCueConfig& config, const std::string& where) {
-  fields::Check(config, kFields, kNoExtra, fields::WhereFail(where));
+  Fields().Validate(config, where);
 }
 
 std::vector<std::optional<Eigen::Vector2d>> TracePoints(
@@ -84,7 +90,7 @@ const CueType& TraceCueType() {
     TypedCueType<TraceCueConfig> t;
     t.name = "trace";
     t.presets = {{"trace", TraceCueConfig{}}};
-    fields::SetFieldFunctions(&t, kFields, kNoExtra);
+    fields::SetFieldFunctions(&t, Fields());
     t.format = [](const TraceCueConfig&) {
       return CueFormat{CueDtype::kUint8, 3, CueKind::kImage};
     };

@@ -168,7 +168,7 @@ TEST(CueSpecTest, PluckerSizeIsParsedValidatedAndRoundTripped) {
   CueSpec s = Preset("plucker_64");
   s.config_as<PluckerCueConfig>().size_px = -3;
   const std::string m = MessageOf([&] { ValidateCueSpec(s, "where"); });
-  EXPECT_NE(m.find("where: size_px must be"), std::string::npos) << m;
+  EXPECT_NE(m.find("where: size_px: value -3 out of range"), std::string::npos) << m;
   EXPECT_NE(BuiltinCueList().find("plucker, plucker_64"), std::string::npos);
 }
 

@@ -86,7 +86,7 @@ struct CueGeometry {
 struct CueType;
 const CueType& AxisCueType();
 
-// Throws InputError("<where>: <key> must be in ..., got ...") for a parameter out of its range
+// Throws InputError("<where>: <key>: value ... out of range ...") for a parameter out of its range
 // (the same ranges ParseCueSpec applies): length_px (0, 10000], metres_per_arrow (0, 100],
 // thickness_px [1, 100], tip_px [0, 10000], epsilon_m (0, 100], min_projected_px [0, 10000].
 void ValidateAxisCueConfig(const AxisCueConfig& config, const std::string& where = "cue config");

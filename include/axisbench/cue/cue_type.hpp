@@ -97,7 +97,7 @@ struct TypedCueType {
   std::function<Config(const core::JsonPath& entry)> parse;
   // Adds every parameter to `entry` (which already holds name and type).
   std::function<void(const Config&, core::Json* entry)> write;
-  // Throws InputError("<where>: <key> must be ..., got ...") for an out-of-range parameter.
+  // Throws InputError naming `where` and the key for an out-of-range parameter.
   std::function<void(const Config&, const std::string& where)> validate;
   std::function<CueFormat(const Config&)> format;
   std::function<CueNeeds(const Config&)> needs;

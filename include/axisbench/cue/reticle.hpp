@@ -39,7 +39,7 @@ struct ReticleCueConfig {
 // The row of the reticle type (cue_type.hpp): preset reticle; uint8 x 3 "image"; needs depth.
 const CueType& ReticleCueType();
 
-// Throws InputError("<where>: <key> must be in ..., got ...") for a parameter out of its range
+// Throws InputError("<where>: <key>: value ... out of range ...") for a parameter out of its range
 // (those ParseCueSpec applies): max_range_m (0, 100], step_m (0, max_range_m],
 // depth_tolerance_m [0, 100], thickness_px [1, 100], crosshair_px [0, 10000].
 void ValidateReticleCueConfig(const ReticleCueConfig& config,

@@ -30,7 +30,7 @@ struct TraceCueConfig {
 // steps of TCP history.
 const CueType& TraceCueType();
 
-// Throws InputError("<where>: <key> must be in ..., got ...") for a parameter out of its range
+// Throws InputError("<where>: <key>: value ... out of range ...") for a parameter out of its range
 // (those ParseCueSpec applies): length [1, 10000], thickness_px [1, 100], min_brightness (0, 1].
 void ValidateTraceCueConfig(const TraceCueConfig& config,
                             const std::string& where = "trace config");
