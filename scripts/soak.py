@@ -15,7 +15,6 @@ import json
 import os
 import pathlib
 import site
-import select
 import shutil
 import statistics
 import subprocess
@@ -25,6 +24,7 @@ import time
 
 site.addsitedir(str(pathlib.Path(__file__).resolve().parents[1] / "python"))  # the package
 from axisbench.paths import ROOT  # noqa: E402
+from axisbench.serving import ReferenceServer, ServerError  # noqa: E402
 SAMPLE_PERIOD_S = 0.5
 STARTUP_TIMEOUT_S = 30
 
@@ -99,15 +99,15 @@ def main():
     work = pathlib.Path(tempfile.mkdtemp(prefix="axb_soak_"))
     out = pathlib.Path(args.out) if args.out else work / "run"
     total = make_sweep(work / "sweep.json", args.episodes, args.steps)
-    server = subprocess.Popen(["/usr/bin/python3", str(ROOT / "scripts/serve_policy.py"),
-                               "--policy", "zero", "--port", "0"], stdout=subprocess.PIPE, text=True)
+    try:
+        server = ReferenceServer(["--policy", "zero"], log=work / "server.log",
+                                 start_timeout_s=STARTUP_TIMEOUT_S)
+    except ServerError as e:
+        sys.exit(f"soak: {e}")
     samples = {}  # name -> [(episodes done, rss KiB)]
     t0 = time.monotonic()
     try:
-        ready, _, _ = select.select([server.stdout], [], [], STARTUP_TIMEOUT_S)
-        if not ready:
-            sys.exit("soak: the reference server printed no address")
-        url = server.stdout.readline().split()[-1]
+        url = server.url
         ev = subprocess.Popen([args.binary, "eval", "--task", args.task, "--sweep",
                                str(work / "sweep.json"), "--policy", url, "--out", str(out),
                                "--workers", str(args.workers), "--quiet"])
@@ -116,7 +116,7 @@ def main():
             if len(workers) < args.workers:
                 workers = sorted(children(ev.pid))
             done = count_lines(out / "episodes.jsonl")
-            procs = [("eval parent", ev.pid), ("server", server.pid)]
+            procs = [("eval parent", ev.pid), ("server", server.proc.pid)]
             procs += [(f"worker {k}", pid) for k, pid in enumerate(workers)]
             for name, pid in procs:
                 r = rss_kib(pid)
@@ -125,8 +125,7 @@ def main():
             time.sleep(SAMPLE_PERIOD_S)
         code = ev.returncode
     finally:
-        server.terminate()
-        server.wait(timeout=10)
+        server.stop()
     wall = time.monotonic() - t0
 
     records = []

@@ -31,8 +31,6 @@ import argparse
 import json
 import os
 import pathlib
-import re
-import signal
 import subprocess
 import sys
 import time
@@ -40,6 +38,7 @@ import time
 from axisbench.experiments import study as study_mod
 from axisbench.experiments import summarize
 from axisbench.paths import ROOT
+from axisbench.serving import ReferenceServer, ServerError, log_tail
 
 PY = "/usr/bin/python3"
 HARNESS_SOURCES = ("CMakeLists.txt", "src", "include", "robots", "tasks/assets")
@@ -47,20 +46,11 @@ PACKAGE = "python/axisbench/"
 TRAIN_SCRIPTS = tuple(PACKAGE + m for m in ("train_bc.py", "bc_model.py", "numerics.py"))
 SERVER_SCRIPTS = tuple(PACKAGE + m for m in ("serve_policy.py", "protocol.py", "bc_model.py",
                                              "numerics.py"))
-SERVER_START_TIMEOUT_S = 120.0
 DONE = "done.json"
 
 
 class StageError(Exception):
     pass
-
-
-def log_tail(path, lines=25):
-    try:
-        text = pathlib.Path(path).read_text(errors="replace").splitlines()
-    except OSError:
-        return "(no log)"
-    return "\n".join(text[-lines:])
 
 
 def run_logged(cmd, log, cwd=ROOT):
@@ -72,44 +62,6 @@ def run_logged(cmd, log, cwd=ROOT):
                               env={**os.environ, "AXISBENCH_ROOT": str(ROOT)})
     if proc.returncode != 0:
         raise StageError(f"{cmd[0]} {cmd[1]} exited {proc.returncode}; {log}:\n{log_tail(log)}")
-
-
-class Server:
-    """scripts/serve_policy.py on a free loopback port, stopped on exit."""
-
-    def __init__(self, args, log):
-        self.log = log
-        self.f = open(log, "a")
-        self.proc = subprocess.Popen([PY, str(ROOT / "scripts/serve_policy.py"), "--port", "0"] + args,
-                                     stdout=self.f, stderr=subprocess.STDOUT,
-                                     env={**os.environ, "AXISBENCH_ROOT": str(ROOT)})
-        deadline = time.monotonic() + SERVER_START_TIMEOUT_S
-        while time.monotonic() < deadline:
-            m = re.search(r"ws://[0-9.]+:\d+", pathlib.Path(log).read_text(errors="replace"))
-            if m:
-                self.url = m.group(0)
-                return
-            if self.proc.poll() is not None:
-                break
-            time.sleep(0.1)
-        self.stop()
-        raise StageError(f"the policy server did not start; {log}:\n{log_tail(log)}")
-
-    def stop(self):
-        if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGINT)  # lets it print its inference statistics
-            try:
-                self.proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait()
-        self.f.close()
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.stop()
 
 
 def source_commit():
@@ -251,7 +203,11 @@ class Runner:
                            str(self.models[(m["variant"], m["seed"])].dir / "model.pt")]
         serve_log, stats = stage.dir / "serve.log", stage.dir / "serve.json"
         serve_log.unlink(missing_ok=True)
-        with Server(server_args + ["--stats", str(stats)], serve_log) as server:
+        try:
+            server = ReferenceServer(server_args + ["--stats", str(stats)], serve_log)
+        except ServerError as e:
+            raise StageError(str(e)) from None
+        with server:
             run_logged([self.binary, "eval", "--task", m["task"], "--sweep", sweep_file,
                         "--policy", server.url, "--out", stage.dir / "run",
                         "--workers", self.workers, "--quiet"] +
