@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "axisbench/core/error.hpp"
+#include "axisbench/core/json.hpp"
 #include "axisbench/cue/cue_spec.hpp"
 #include "axisbench/eval/demo.hpp"
 #include "commands.hpp"
@@ -22,6 +23,7 @@ void RegisterDemo(CLI::App& app) {
   auto quiet = std::make_shared<bool>(false);
   auto cues = std::make_shared<std::string>();
   auto azimuths = std::make_shared<std::string>();
+  auto facts = std::make_shared<std::string>();
   cmd->add_option("--task", *task, "task file")->required();
   cmd->add_option("--cues", *cues,
                   "cues to record, NAME[,NAME...] (the task's cues and the presets: " +
@@ -32,6 +34,9 @@ void RegisterDemo(CLI::App& app) {
   cmd->add_option("--episodes", o->episodes, "episodes to run")->check(CLI::PositiveNumber);
   cmd->add_option("--seed", o->seed, "seed of the run");
   cmd->add_option("--out", *out, "output HDF5 file")->required();
+  cmd->add_option("--facts", *facts,
+                  "also write the run's facts as JSON to this file: episodes, kept, failed, the "
+                  "expert's success k/n with its 95% Wilson interval, demos/min, wall time");
   cmd->add_option("--workers", o->workers, "worker processes")->check(CLI::PositiveNumber);
   cmd->add_flag("--keep-failed", o->keep_failed, "also store failed episodes");
   cmd->add_flag("--quiet", *quiet, "no progress line");
@@ -44,6 +49,7 @@ void RegisterDemo(CLI::App& app) {
     const eval::DemoSummary s = eval::GenerateDemos(*o);
     std::printf("demo: %d episodes, %d kept, %d failed, %.1f demos/min -> %s\n", s.attempted,
                 s.kept, s.failed, s.demos_per_min(), out->c_str());
+    if (!facts->empty()) core::WriteJsonFile(*facts, s.ToJson());
   });
 }
 

@@ -12,6 +12,7 @@
 #include "axisbench/core/resources.hpp"
 #include "axisbench/core/rng.hpp"
 #include "axisbench/eval/episode.hpp"
+#include "axisbench/eval/report.hpp"
 #include "axisbench/eval/workers.hpp"
 #include "axisbench/io/demo_file.hpp"
 #include "axisbench/task/placement.hpp"
@@ -162,6 +163,12 @@ void RecordDemoPart(const DemoOptions& o, const task::TaskSpec& task, int k, int
     std::ofstream(log, std::ios::app) << i << " " << keep << " " << s.success << "\n";
   }
   writer.Close();
+}
+
+core::Json DemoSummary::ToJson() const {
+  return {{"episodes", attempted}, {"kept", kept}, {"failed", failed},
+          {"expert", RateJson(attempted - failed, attempted)},
+          {"demos_per_min", demos_per_min()}, {"wall_s", wall_s}};
 }
 
 DemoSummary GenerateDemos(const DemoOptions& o) {

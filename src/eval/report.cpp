@@ -25,11 +25,7 @@ struct Tally {
     ++n;
     k += success;
   }
-  Json ToJson() const {
-    const auto [lo, hi] = Wilson95(k, n);
-    return {{"episodes", n}, {"successes", k}, {"success_rate", n ? double(k) / n : 0.0},
-            {"wilson95", {lo, hi}}};
-  }
+  Json ToJson() const { return RateJson(k, n); }
 };
 
 std::string AzimuthName(double a) {
@@ -53,6 +49,12 @@ std::pair<double, double> Wilson95(int k, int n) {
   const double centre = (p + z2 / (2 * n)) / (1 + z2 / n);
   const double half = z * std::sqrt(p * (1 - p) / n + z2 / (4.0 * n * n)) / (1 + z2 / n);
   return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+Json RateJson(int k, int n) {
+  const auto [lo, hi] = Wilson95(k, n);
+  return {{"episodes", n}, {"successes", k}, {"success_rate", n ? double(k) / n : 0.0},
+          {"wilson95", {lo, hi}}};
 }
 
 Json BuildReport(const std::vector<Json>& episodes, const Json& config) {

@@ -1,2 +1,2 @@
 axisbench_test(eval_test SOURCES demo_test.cpp observer_test.cpp episode_test.cpp evaluate_test.cpp
-  sweep_test.cpp bench_render_test.cpp LIBS axisbench_eval)
+  sweep_test.cpp bench_render_test.cpp report_test.cpp LIBS axisbench_eval)

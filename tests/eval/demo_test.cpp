@@ -12,6 +12,7 @@
 #include "axisbench/core/json.hpp"
 #include "axisbench/core/resources.hpp"
 #include "axisbench/eval/observer.hpp"
+#include "axisbench/eval/report.hpp"
 #include "axisbench/io/demo_file.hpp"
 #include "axisbench/sim/urdf.hpp"
 #include "axisbench/sim/world.hpp"
@@ -255,6 +256,21 @@ TEST_F(DemoTest, CuesAndAzimuthsAreRecordedAndTheCuesCommandReproducesThem) {
   AddCuesOptions same = add;
   same.out = add.demos;
   EXPECT_THROW(AddCuesToDemos(same), InputError);
+}
+
+TEST(DemoSummaryTest, FactsCountEveryEpisodeAndGiveTheExpertsRateWithItsWilsonInterval) {
+  DemoSummary s;
+  s.attempted = 40;
+  s.kept = 37;
+  s.failed = 3;
+  s.wall_s = 30.0;
+  const core::Json j = s.ToJson();
+  EXPECT_EQ(j["episodes"].get<int>(), 40);
+  EXPECT_EQ(j["kept"].get<int>(), 37);
+  EXPECT_EQ(j["failed"].get<int>(), 3);
+  EXPECT_EQ(j["expert"], RateJson(37, 40));  // kept or not, every episode run counts
+  EXPECT_EQ(j["demos_per_min"].get<double>(), 80.0);
+  EXPECT_EQ(j["wall_s"].get<double>(), 30.0);
 }
 
 }  // namespace

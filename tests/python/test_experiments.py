@@ -260,12 +260,16 @@ def test_parts_of_a_task_study_merge_into_the_summary_of_the_whole(quick_runs, t
 
 
 def test_demo_facts_count_every_expert_episode(tmp_path):
-    log = tmp_path / "log.txt"
-    log.write_text("$ axisbench demo ...\ndemo: 40 episodes, 37 kept, 3 failed, 60.0 demos/min -> x\n")
-    facts = summarize.demo_facts(log)
+    # What `axisbench demo --facts` writes (DemoSummary::ToJson, tests/eval/demo_test.cpp).
+    path = tmp_path / "demo.json"
+    path.write_text(json.dumps({"episodes": 40, "kept": 37, "failed": 3, "demos_per_min": 60.0,
+                                "wall_s": 40.0,
+                                "expert": {"episodes": 40, "successes": 37, "success_rate": 0.925,
+                                           "wilson95": summarize.wilson95(37, 40)}}))
+    facts = summarize.demo_facts(path)
     assert (facts["successes"], facts["episodes"], facts["kept"]) == (37, 40, 37)
     assert facts["wilson95"] == summarize.wilson95(37, 40)
-    assert summarize.demo_facts(tmp_path / "missing.txt") == {}
+    assert summarize.demo_facts(tmp_path / "missing.json") == {}
 
 
 def test_grouped_bar_chart_draws_each_rate_and_keeps_the_legend_inside(tmp_path):

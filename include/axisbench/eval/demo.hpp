@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "axisbench/core/json.hpp"
+
 namespace axisbench::task {
 struct TaskSpec;
 }
@@ -32,6 +34,10 @@ struct DemoSummary {
   int attempted = 0, kept = 0, failed = 0;
   double wall_s = 0.0;
   double demos_per_min() const { return wall_s > 0 ? 60.0 * attempted / wall_s : 0.0; }
+  // The facts of a demo run as `axisbench demo --facts` writes them: {"episodes": attempted,
+  // "kept", "failed", "expert": the expert's success over every episode run, kept or not, as
+  // RateJson (report.hpp: k/n with its 95% Wilson interval), "demos_per_min", "wall_s"}.
+  core::Json ToJson() const;
 };
 
 // Episode i's placement and expert seed derive from (seed, i) only, so the file does not

@@ -18,6 +18,10 @@ double Quantile(std::vector<double> values, double q);
 // The 95% Wilson score interval of k successes in n trials ([0, 1] for n = 0).
 std::pair<double, double> Wilson95(int k, int n);
 
+// k successes of n episodes as report.json writes every split: {"episodes": n, "successes": k,
+// "success_rate": k / n (0 for n = 0), "wilson95": [lo, hi]} (Wilson95).
+core::Json RateJson(int k, int n);
+
 // The report of `episodes` (records from episodes.jsonl; errors are counted apart and left out
 // of every success rate): overall, per azimuth, per grid cell, per perturbation level, inside
 // vs outside the training regions, timings and policy latency.

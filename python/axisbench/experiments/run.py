@@ -215,14 +215,15 @@ class Runner:
         r = stage.meta["recipe"]
         out = stage.dir / "demos.hdf5"
         cmd = [self.binary, "demo", "--task", r["task"], "--episodes", r["episodes"],
-               "--seed", r["seed"], "--workers", min(r["workers"], self.workers), "--out", out]
+               "--seed", r["seed"], "--workers", min(r["workers"], self.workers), "--out", out,
+               "--facts", stage.dir / "demo.json"]
         if r.get("azimuths"):
             cmd += ["--azimuths", ",".join(f"{a:g}" for a in r["azimuths"])]
         if r.get("cues"):
             cmd += ["--cues", ",".join(r["cues"])]
         run_logged(cmd, stage.dir / "log.txt")
         run_logged([PY, ROOT / "scripts/inspect_demos.py", out], stage.dir / "log.txt")
-        return {"expert": summarize.demo_facts(stage.dir / "log.txt")}
+        return {"expert": summarize.demo_facts(stage.dir / "demo.json")}
 
     def train(self, stage):
         v = next(x for x in self.study["variants"] if x["name"] == stage.meta["variant"])

@@ -15,7 +15,6 @@ import json
 import math
 import os
 import pathlib
-import re
 import shutil
 import statistics
 import subprocess
@@ -137,15 +136,16 @@ def train_facts(facts):
     return {k: facts[k] for k in TRAIN_FACTS if k in facts}
 
 
-def demo_facts(log):
-    """The expert's success over a demo stage's episodes, from `axisbench demo`'s last line
-    (every episode it ran, kept or not), as counts(); {} if the log has none."""
-    text = pathlib.Path(log).read_text(errors="replace") if pathlib.Path(log).exists() else ""
-    m = re.findall(r"demo: (\d+) episodes, (\d+) kept, (\d+) failed", text)
-    if not m:
+def demo_facts(facts):
+    """The expert's success over a demo stage's episodes (every episode it ran, kept or not),
+    from the facts file `axisbench demo --facts` wrote, as the splits are (k/n, rate, Wilson
+    interval) plus "kept"; {} if there is no such file."""
+    path = pathlib.Path(facts)
+    if not path.exists():
         return {}
-    n, kept, failed = map(int, m[-1])
-    return {**rate(n - failed, n), "kept": kept}
+    f = json.loads(path.read_text())
+    # A demo run has no error episodes: an error stops the run.
+    return {**f["expert"], "errors": 0, "kept": f["kept"]}
 
 
 SERVE_FACTS = ("queries", "infer_ms_p50", "infer_ms_p90")
@@ -332,7 +332,7 @@ def write(st, runner, out, binary):
     result["expert"] = {}
     for name, stage in runner.datasets.items():
         rec = stage.recorded() if stage.done else {}
-        result["expert"][name] = rec.get("expert") or demo_facts(stage.dir / "log.txt")
+        result["expert"][name] = rec.get("expert") or demo_facts(stage.dir / "demo.json")
 
     for e in st["evals"]:
         sweep = e["sweep_json"]
