@@ -336,7 +336,7 @@ def test_azimuth_tables_give_the_average_the_difference_and_the_spread_over_seed
     e = {"label": "angles", "sweep_json": {"perturbations": [{}]}}
     md = "\n".join(summarize.eval_markdown(e, ev, names, seeds, {}))
     pooled = table_after(md, "Per camera azimuth offset (pooled over seeds):")
-    assert pooled[0] == ["policy", "-40°", "40°", "average"]
+    assert pooled[0] == ["policy", "-40°", "+40°", "average"]
     # base: -40 pools 3/8, 40 pools 7/8; the average is the mean of the columns
     assert pooled[2][0] == "base label" and pooled[2][1].startswith("3/8 = 37.5%")
     assert pooled[2][3] == "62.5%" and pooled[3][3] == "75.0%"
@@ -347,14 +347,19 @@ def test_azimuth_tables_give_the_average_the_difference_and_the_spread_over_seed
                                "mean ± sd over seeds):")
     sd = 100 * statistics.stdev([0.5, 0.25])
     assert per_seed[2][1] == f"50.0%, 25.0% (37.5% ± {sd:.1f})"
-    assert ev["variants"]["cue"]["spread_azimuths"]["40"]["per_seed"] == [1.0, 0.5]
+    assert ev["variants"]["cue"]["spread_azimuths"]["+40"]["per_seed"] == [1.0, 0.5]
 
 
 def test_viewpoint_quick_run_has_the_angle_table_with_the_bowl_in_distribution(quick_runs):
-    out, _, _ = quick_run_of(quick_runs, "viewpoint")
+    out, cache, _ = quick_run_of(quick_runs, "viewpoint")
     spec = json.loads((ROOT / "experiments" / "viewpoint.json").read_text())
     summary = json.loads((out / "summary.json").read_text())
-    angles = [f"{a:g}" for a in spec["quick"]["sweep"]["azimuth_offsets_deg"]]
+    angles = [summarize.azimuth_key(a) for a in spec["quick"]["sweep"]["azimuth_offsets_deg"]]
+    # One key format: summary.json's azimuth keys are report.json's (the C++'s).
+    reports = sorted(cache.glob("runs/*/run/report.json"))
+    assert reports
+    for r in reports:
+        assert sorted(json.loads(r.read_text())["per_azimuth"]) == sorted(angles)
     md = (out / "summary.md").read_text()
     rows = table_after(md, "Per camera azimuth offset (pooled over seeds):")
     assert rows[0] == ["policy"] + [f"{a}°" for a in angles] + ["average"]

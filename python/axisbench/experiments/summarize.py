@@ -96,13 +96,25 @@ def in_split(e, split, box):
     return inside if split == "novel_interior" else not inside
 
 
+def azimuth_key(deg):
+    """The key of an azimuth offset (degrees) everywhere: report.json's per_azimuth keys and
+    heatmap_<key>.png names (report.cpp's AzimuthName, printf "%+.0f"), summary.json's
+    "azimuths" and "spread_azimuths", summary.md's tables: "+30", "-20", "+0"."""
+    return "%+.0f" % deg
+
+
+def level_key(level):
+    """The key of a perturbation level (report.json's per_perturbation "level", an integer)."""
+    return str(int(level))
+
+
 def breakdown(episodes, box):
-    """Counts per split, per azimuth and per perturbation level."""
+    """Counts per split, per azimuth (azimuth_key) and per perturbation level (level_key)."""
     return {
         "splits": {s: counts([e for e in episodes if in_split(e, s, box)]) for s in SPLITS},
-        "azimuths": {f"{a:g}": counts([e for e in episodes if e["azimuth_offset_deg"] == a])
+        "azimuths": {azimuth_key(a): counts([e for e in episodes if e["azimuth_offset_deg"] == a])
                      for a in sorted({e["azimuth_offset_deg"] for e in episodes})},
-        "perturbations": {str(p): counts([e for e in episodes if e["perturbation_level"] == p])
+        "perturbations": {level_key(p): counts([e for e in episodes if e["perturbation_level"] == p])
                           for p in sorted({e["perturbation_level"] for e in episodes})},
     }
 
