@@ -366,6 +366,10 @@ def test_viewpoint_quick_run_has_the_angle_table_with_the_bowl_in_distribution(q
     for name, entry in summary["evals"]["azimuths"]["variants"].items():
         assert summary["variants"][name]["views"] == ["front"]
         assert list(entry["pooled"]["azimuths"]) == angles
+        # the pooled run holds every episode of every seed's sweep, counted by the C++
+        pooled = json.loads((ROOT / entry["report_dir"] / "report.json").read_text())
+        assert pooled["expected_episodes"] == pooled["overall"]["episodes"] + pooled["overall"]["errors"]
+        assert list(pooled["per_azimuth"]) == sorted(angles)
         splits = entry["pooled"]["splits"]
         # the protocol: the bowl stays in the training distribution at every angle
         assert splits["in_distribution"]["episodes"] == splits["overall"]["episodes"] > 0

@@ -168,14 +168,22 @@ def serve_facts(stats):
     return {k: stats[k] for k in SERVE_FACTS if k in stats and stats.get("queries")}
 
 
+def run_report(run, binary):
+    """The report.json of a run directory (`axisbench report RUN` writes it if the run has
+    none)."""
+    path = pathlib.Path(run) / "report.json"
+    if not path.exists():
+        subprocess.run([binary, "report", str(run)], check=True, stdout=subprocess.DEVNULL)
+    return json.loads(path.read_text())
+
+
 def merged_run(runs, dest, label, binary):
     """A run directory holding the episodes of `runs` (re-indexed one run after another) under
     a readable policy label, reported by `axisbench report`: the pooled heatmaps."""
     config = json.loads((runs[0] / "config.json").read_text())
     config["policy"] = label
     sweep = config["sweep"]
-    per_run = (sweep["grid"]["nx"] * sweep["grid"]["ny"] * sweep["repeats"] *
-               len(sweep["azimuth_offsets_deg"]) * len(sweep["perturbations"]))
+    per_run = run_report(runs[0], binary)["expected_episodes"]  # the C++'s count of the sweep
     sweep["repeats"] *= len(runs)
     if dest.exists():
         shutil.rmtree(dest)
