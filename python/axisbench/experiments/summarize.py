@@ -19,8 +19,6 @@ import shutil
 import statistics
 import subprocess
 
-import cv2
-import numpy as np
 
 from axisbench.experiments import study as study_mod
 
@@ -197,56 +195,54 @@ def merged_run(runs, dest, label, binary):
     return dest
 
 
+# The charts' series colours (RGB), the first (the baseline) grey.
+COLOURS = ["#5a5a5a", "#286edc", "#28a03c", "#c8781e", "#963caa", "#1eaabe", "#787814"]
+
+
+def pyplot():
+    """matplotlib's pyplot on the Agg backend (files only, no display), imported on first use."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def rate_axis(ax):
+    """A y axis of success rates in percent, 0 to 100, with a light grid."""
+    ax.set_ylim(0, 1)
+    ax.set_yticks([t / 100 for t in range(0, 101, 25)])
+    ax.set_yticklabels([f"{t}%" for t in range(0, 101, 25)])
+    ax.set_ylabel("success")
+    ax.grid(axis="y", color="0.88")
+    ax.set_axisbelow(True)
+    for side in ("top", "right"):
+        ax.spines[side].set_visible(False)
+    ax.spines["bottom"].set_color("black")
+
+
 def bar_chart(path, title, groups, series):
     """A grouped bar chart with interval whiskers: groups = labels along x; series = list of
-    (label, [(rate, lo, hi) per group]). Drawn with OpenCV (no plotting library needed)."""
-    colours = [(90, 90, 90), (40, 110, 220), (40, 160, 60), (200, 120, 30), (150, 60, 170),
-               (30, 170, 190), (120, 120, 20)]
-    gw = max(120, 30 * len(series) + 30)
-    w = 70 + gw * len(groups)
-    left, top = 60, 40
-    # The legend: as many rows as it takes to keep every entry inside the image.
-    legend, lx, row = [], left, 0
-    for s, (label, _) in enumerate(series):
-        width = 30 + 7 * min(28, len(label))
-        if lx > left and lx + width > w:
-            lx, row = left, row + 1
-        legend.append((lx, row))
-        lx += width
-    bottom = 56 + 16 * (row + 1)
-    h = 290 + bottom
-    img = np.full((h, w, 3), 255, np.uint8)
-    ph = h - top - bottom
-    font = cv2.FONT_HERSHEY_SIMPLEX
-    cv2.putText(img, title[:90], (8, 22), font, 0.5, (0, 0, 0), 1, cv2.LINE_AA)
-    for t in range(0, 101, 25):
-        y = top + ph - int(ph * t / 100)
-        cv2.line(img, (left, y), (w - 8, y), (225, 225, 225), 1)
-        cv2.putText(img, f"{t}%", (14, y + 4), font, 0.38, (60, 60, 60), 1, cv2.LINE_AA)
-    bw = (gw - 30) // max(1, len(series))
-    for g, gl in enumerate(groups):
-        x0 = left + 10 + g * gw
-        cv2.putText(img, str(gl)[:16], (x0, h - bottom + 18), font, 0.38, (0, 0, 0), 1, cv2.LINE_AA)
-        for s, (_, vals) in enumerate(series):
-            rate, lo, hi = vals[g]
-            if rate is None:
-                continue
-            x = x0 + s * bw
-            y = top + ph - int(round(ph * rate))
-            bgr = colours[s % len(colours)][::-1]
-            cv2.rectangle(img, (x, y), (x + bw - 4, top + ph), bgr, -1)
-            xc = x + (bw - 4) // 2
-            ylo, yhi = top + ph - int(round(ph * lo)), top + ph - int(round(ph * hi))
-            cv2.line(img, (xc, ylo), (xc, yhi), (0, 0, 0), 1)
-            cv2.line(img, (xc - 3, ylo), (xc + 3, ylo), (0, 0, 0), 1)
-            cv2.line(img, (xc - 3, yhi), (xc + 3, yhi), (0, 0, 0), 1)
-    for s, ((label, _), (lx, row)) in enumerate(zip(series, legend)):
-        bgr = colours[s % len(colours)][::-1]
-        y = h - bottom + 40 + 16 * row
-        cv2.rectangle(img, (lx, y), (lx + 12, y + 12), bgr, -1)
-        cv2.putText(img, label[:28], (lx + 16, y + 11), font, 0.38, (0, 0, 0), 1, cv2.LINE_AA)
-    cv2.line(img, (left, top + ph), (w - 8, top + ph), (0, 0, 0), 1)
-    cv2.imwrite(str(path), img)
+    (label, [(rate, lo, hi) per group]; rate None: no bar). Every legend entry in full, below
+    the axes."""
+    plt = pyplot()
+    width = 0.8 / max(1, len(series))
+    fig, ax = plt.subplots(figsize=(max(5.0, 1.1 + 0.35 * len(series) * len(groups) + 0.4 * len(groups)),
+                                    4.2))
+    for s, (label, vals) in enumerate(series):
+        xs = [g + (s - (len(series) - 1) / 2) * width for g, v in enumerate(vals) if v[0] is not None]
+        got = [v for v in vals if v[0] is not None]
+        ax.bar(xs, [v[0] for v in got], width * 0.92, label=label,
+               color=COLOURS[s % len(COLOURS)],
+               yerr=[[v[0] - v[1] for v in got], [v[2] - v[0] for v in got]],
+               error_kw={"ecolor": "black", "elinewidth": 1, "capsize": 3})
+    ax.set_xticks(range(len(groups)))
+    ax.set_xticklabels([str(g) for g in groups])
+    rate_axis(ax)
+    ax.set_title(title, fontsize=10)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=min(3, max(1, len(series))),
+              fontsize=8, frameon=False)
+    fig.savefig(path, dpi=100, bbox_inches="tight")
+    plt.close(fig)
     return path.name
 
 
@@ -259,46 +255,31 @@ def plot_points(pl, ev):
 def line_plot(out, pl, ev):
     """Success (pooled over seeds) against the plot's x values, one line per series, 95% Wilson
     whiskers; x values equally spaced in the order given (e.g. 25, 50, 100, 200 demos)."""
+    plt = pyplot()
     series = plot_points(pl, ev)
     xs = []
     for _, pts in series:
         for x, _ in pts:
             if x not in xs:
                 xs.append(x)
-    colours = [(90, 90, 90), (40, 110, 220), (40, 160, 60), (200, 120, 30), (150, 60, 170)]
-    w, h, left, right, top, bottom = 560, 380, 60, 20, 40, 90
-    img = np.full((h, w, 3), 255, np.uint8)
-    font = cv2.FONT_HERSHEY_SIMPLEX
-    pw, ph = w - left - right, h - top - bottom
-    cv2.putText(img, pl["title"][:70], (8, 22), font, 0.5, (0, 0, 0), 1, cv2.LINE_AA)
-    for t in range(0, 101, 25):
-        y = top + ph - int(ph * t / 100)
-        cv2.line(img, (left, y), (w - right, y), (225, 225, 225), 1)
-        cv2.putText(img, f"{t}%", (14, y + 4), font, 0.38, (60, 60, 60), 1, cv2.LINE_AA)
-    xpix = {x: left + int(pw * (i + 0.5) / len(xs)) for i, x in enumerate(xs)}
-    for x in xs:
-        cv2.putText(img, str(x), (xpix[x] - 10, top + ph + 18), font, 0.4, (0, 0, 0), 1, cv2.LINE_AA)
-    cv2.putText(img, pl["x_label"][:60], (left, top + ph + 38), font, 0.4, (0, 0, 0), 1, cv2.LINE_AA)
+    fig, ax = plt.subplots(figsize=(6.0, 4.2))
     for s, (label, pts) in enumerate(series):
-        bgr = colours[s % len(colours)][::-1]
-        off = (s - (len(series) - 1) / 2) * 5  # whiskers side by side
-        prev = None
-        for x, c in pts:
-            px = int(xpix[x] + off)
-            y = top + ph - int(round(ph * c["success_rate"]))
-            lo, hi = (top + ph - int(round(ph * v)) for v in c["wilson95"])
-            cv2.line(img, (px, lo), (px, hi), bgr, 1)
-            cv2.circle(img, (px, y), 4, bgr, -1, cv2.LINE_AA)
-            if prev:
-                cv2.line(img, prev, (px, y), bgr, 2, cv2.LINE_AA)
-            prev = (px, y)
-        ly = h - 34 + 14 * (s // 2)
-        lx = left + (s % 2) * 250
-        cv2.rectangle(img, (lx, ly - 9), (lx + 12, ly + 1), bgr, -1)
-        cv2.putText(img, label[:36], (lx + 16, ly), font, 0.38, (0, 0, 0), 1, cv2.LINE_AA)
-    cv2.line(img, (left, top + ph), (w - right, top + ph), (0, 0, 0), 1)
+        off = (s - (len(series) - 1) / 2) * 0.04  # whiskers side by side
+        px = [xs.index(x) + off for x, _ in pts]
+        r = [c["success_rate"] for _, c in pts]
+        ax.errorbar(px, r, yerr=[[c["success_rate"] - c["wilson95"][0] for _, c in pts],
+                                 [c["wilson95"][1] - c["success_rate"] for _, c in pts]],
+                    marker="o", linewidth=2, capsize=3, color=COLOURS[s % len(COLOURS)], label=label)
+    ax.set_xticks(range(len(xs)))
+    ax.set_xticklabels([str(x) for x in xs])
+    ax.set_xlim(-0.5, len(xs) - 0.5)
+    ax.set_xlabel(pl["x_label"])
+    rate_axis(ax)
+    ax.set_title(pl["title"], fontsize=10)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, fontsize=8, frameon=False)
     path = out / f"plot_{pl['name']}.png"
-    cv2.imwrite(str(path), img)
+    fig.savefig(path, dpi=100, bbox_inches="tight")
+    plt.close(fig)
     return path.name
 
 
