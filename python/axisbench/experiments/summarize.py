@@ -220,6 +220,12 @@ def rate_axis(ax):
     ax.spines["bottom"].set_color("black")
 
 
+def whisker(length):
+    """A whisker's length from a rate to its interval's end: a rate of 1 can lie a rounding error
+    above its Wilson interval's upper end, which matplotlib refuses as a negative length."""
+    return max(0.0, length)
+
+
 def bar_chart(path, title, groups, series):
     """A grouped bar chart with interval whiskers: groups = labels along x; series = list of
     (label, [(rate, lo, hi) per group]; rate None: no bar). Every legend entry in full, below
@@ -233,7 +239,7 @@ def bar_chart(path, title, groups, series):
         got = [v for v in vals if v[0] is not None]
         ax.bar(xs, [v[0] for v in got], width * 0.92, label=label,
                color=COLOURS[s % len(COLOURS)],
-               yerr=[[v[0] - v[1] for v in got], [v[2] - v[0] for v in got]],
+               yerr=[[whisker(v[0] - v[1]) for v in got], [whisker(v[2] - v[0]) for v in got]],
                error_kw={"ecolor": "black", "elinewidth": 1, "capsize": 3})
     ax.set_xticks(range(len(groups)))
     ax.set_xticklabels([str(g) for g in groups])
@@ -267,8 +273,8 @@ def line_plot(out, pl, ev):
         off = (s - (len(series) - 1) / 2) * 0.04  # whiskers side by side
         px = [xs.index(x) + off for x, _ in pts]
         r = [c["success_rate"] for _, c in pts]
-        ax.errorbar(px, r, yerr=[[c["success_rate"] - c["wilson95"][0] for _, c in pts],
-                                 [c["wilson95"][1] - c["success_rate"] for _, c in pts]],
+        ax.errorbar(px, r, yerr=[[whisker(c["success_rate"] - c["wilson95"][0]) for _, c in pts],
+                                 [whisker(c["wilson95"][1] - c["success_rate"]) for _, c in pts]],
                     marker="o", linewidth=2, capsize=3, color=COLOURS[s % len(COLOURS)], label=label)
     ax.set_xticks(range(len(xs)))
     ax.set_xticklabels([str(x) for x in xs])
