@@ -260,12 +260,16 @@ def test_parts_of_a_task_study_merge_into_the_summary_of_the_whole(quick_runs, t
 
 
 def test_demo_facts_count_every_expert_episode(tmp_path):
-    log = tmp_path / "log.txt"
-    log.write_text("$ axisbench demo ...\ndemo: 40 episodes, 37 kept, 3 failed, 60.0 demos/min -> x\n")
-    facts = summarize.demo_facts(log)
+    # What `axisbench demo --facts` writes (DemoSummary::ToJson, tests/eval/demo_test.cpp).
+    path = tmp_path / "demo.json"
+    path.write_text(json.dumps({"episodes": 40, "kept": 37, "failed": 3, "demos_per_min": 60.0,
+                                "wall_s": 40.0,
+                                "expert": {"episodes": 40, "successes": 37, "success_rate": 0.925,
+                                           "wilson95": summarize.wilson95(37, 40)}}))
+    facts = summarize.demo_facts(path)
     assert (facts["successes"], facts["episodes"], facts["kept"]) == (37, 40, 37)
     assert facts["wilson95"] == summarize.wilson95(37, 40)
-    assert summarize.demo_facts(tmp_path / "missing.txt") == {}
+    assert summarize.demo_facts(tmp_path / "missing.json") == {}
 
 
 def test_grouped_bar_chart_draws_each_rate_and_keeps_the_legend_inside(tmp_path):
@@ -332,7 +336,7 @@ def test_azimuth_tables_give_the_average_the_difference_and_the_spread_over_seed
     e = {"label": "angles", "sweep_json": {"perturbations": [{}]}}
     md = "\n".join(summarize.eval_markdown(e, ev, names, seeds, {}))
     pooled = table_after(md, "Per camera azimuth offset (pooled over seeds):")
-    assert pooled[0] == ["policy", "-40°", "40°", "average"]
+    assert pooled[0] == ["policy", "-40°", "+40°", "average"]
     # base: -40 pools 3/8, 40 pools 7/8; the average is the mean of the columns
     assert pooled[2][0] == "base label" and pooled[2][1].startswith("3/8 = 37.5%")
     assert pooled[2][3] == "62.5%" and pooled[3][3] == "75.0%"
@@ -343,20 +347,29 @@ def test_azimuth_tables_give_the_average_the_difference_and_the_spread_over_seed
                                "mean ± sd over seeds):")
     sd = 100 * statistics.stdev([0.5, 0.25])
     assert per_seed[2][1] == f"50.0%, 25.0% (37.5% ± {sd:.1f})"
-    assert ev["variants"]["cue"]["spread_azimuths"]["40"]["per_seed"] == [1.0, 0.5]
+    assert ev["variants"]["cue"]["spread_azimuths"]["+40"]["per_seed"] == [1.0, 0.5]
 
 
 def test_viewpoint_quick_run_has_the_angle_table_with_the_bowl_in_distribution(quick_runs):
-    out, _, _ = quick_run_of(quick_runs, "viewpoint")
+    out, cache, _ = quick_run_of(quick_runs, "viewpoint")
     spec = json.loads((ROOT / "experiments" / "viewpoint.json").read_text())
     summary = json.loads((out / "summary.json").read_text())
-    angles = [f"{a:g}" for a in spec["quick"]["sweep"]["azimuth_offsets_deg"]]
+    angles = [summarize.azimuth_key(a) for a in spec["quick"]["sweep"]["azimuth_offsets_deg"]]
+    # One key format: summary.json's azimuth keys are report.json's (the C++'s).
+    reports = sorted(cache.glob("runs/*/run/report.json"))
+    assert reports
+    for r in reports:
+        assert sorted(json.loads(r.read_text())["per_azimuth"]) == sorted(angles)
     md = (out / "summary.md").read_text()
     rows = table_after(md, "Per camera azimuth offset (pooled over seeds):")
     assert rows[0] == ["policy"] + [f"{a}°" for a in angles] + ["average"]
     for name, entry in summary["evals"]["azimuths"]["variants"].items():
         assert summary["variants"][name]["views"] == ["front"]
         assert list(entry["pooled"]["azimuths"]) == angles
+        # the pooled run holds every episode of every seed's sweep, counted by the C++
+        pooled = json.loads((ROOT / entry["report_dir"] / "report.json").read_text())
+        assert pooled["expected_episodes"] == pooled["overall"]["episodes"] + pooled["overall"]["errors"]
+        assert list(pooled["per_azimuth"]) == sorted(angles)
         splits = entry["pooled"]["splits"]
         # the protocol: the bowl stays in the training distribution at every angle
         assert splits["in_distribution"]["episodes"] == splits["overall"]["episodes"] > 0
