@@ -158,8 +158,9 @@ TEST_F(CueTableTest, ParsedFromATaskWrittenBackAndItsFormatKnown) {
 
 TEST_F(CueTableTest, ComputedByTheObserverAndDeliveredToAPolicyServer) {
   const task::TaskSpec task = task::ParseTask(TaskJson(), "dot_task.json");
-  sim::World world(task::MakeWorldSpec(task, task::DefaultPlacement(task)));
-  Observer observer(task, world);  // the task's cues: axis_cue, dot2
+  sim::World world(task::MakeWorldSpec(task),
+                   task::SimPlacement(task, task::DefaultPlacement(task)));
+  Observer observer(task, world.model().VisualModel());  // the task's cues: axis_cue, dot2
   ASSERT_EQ(observer.CueIndex("dot2"), 1);
   const Frame& f = observer.Observe(world);
   for (const View* v : {&f.front, &f.wrist}) {
