@@ -38,7 +38,7 @@ Runs with Debian's /usr/bin/python3 (python3-torch, python3-opencv, numpy).
 import cv2
 import numpy as np
 
-from axisbench import numerics
+from axisbench import cue_format, numerics
 
 torch = numerics.import_torch()  # the CPU kernels pinned first (numerics.py)
 import torch.nn as nn  # noqa: E402
@@ -111,12 +111,9 @@ def state_features(ee_pos, ee_ori, fingers) -> np.ndarray:
 
 
 def cue_kind(cue_config: dict) -> str:
-    """The input kind of a recorded cue's configuration (data's `cues` attribute entry)."""
-    if cue_config.get("type") == "plucker":
-        return "rays"
-    if cue_config.get("type") == "axis" and cue_config.get("inject") == "overlay":
-        return "overlay"
-    return "image"
+    """The input kind of a recorded cue (data's `cues` attribute entry): its format's kind, as
+    the harness recorded it (cue_format.py)."""
+    return cue_format.cue_format(cue_config)["kind"]
 
 
 def config_cues(config) -> list:

@@ -11,13 +11,15 @@ frame per chunk with gzip, <view>_intrinsics (T,3,3) and <view>_extrinsics (T,4,
 (K's last row 0 0 1, T_cw's 0 0 0 1). num_samples must match every dataset's first dimension
 and data/total their sum. Other obs keys are listed, not errors.
 
-Cues: data's `cues` attribute (a JSON list of cue configurations, each with name and type) names
-the recorded cues; each must be present for every view as <view>_<name>: (T,H,W,3) uint8 for
-image cues, (T,H,W,6) float32 for type plucker (unit directions, moments orthogonal to them,
-checked on the first frame), both chunked one frame per chunk with gzip and of the view's RGB
-size, except a plucker cue with its own resolution (`size_px` > 0 in its configuration), which
-must be (T,size_px,size_px,6). Without the attribute (files of older versions), <view>_axis_cue is required. --cues
-requires the named cues in addition. A demo's azimuth_offset_deg attribute, when present, must
+Cues: data's `cues` attribute (a JSON list of cue configurations, each with name, type and the
+format the harness recorded: dtype, channels, kind; cue_format.py) names the recorded cues; each
+must be present for every view as <view>_<name> of shape (T,H,W,channels) and that dtype, chunked
+one frame per chunk with gzip and of the view's RGB size, except a cue with its own resolution
+(`size_px` > 0 in its configuration), which must be (T,size_px,size_px,channels); rays (kind
+"rays") must hold unit directions and moments orthogonal to them (checked on the first frame).
+Entries without a format (files of older versions) have the formats their types had then.
+Without the attribute (files older still), <view>_axis_cue is required. --cues requires the
+named cues in addition. A demo's azimuth_offset_deg attribute, when present, must
 be one of env_args' azimuths_deg.
 
 Prints a summary (demos, successes, steps min/mean/max, keys), or with --json one JSON object.
@@ -32,6 +34,8 @@ import sys
 
 import h5py
 import numpy as np
+
+from axisbench import cue_format
 
 DEFAULT_VIEWS = ("agentview", "eye_in_hand")
 PROPRIO = {"ee_pos": (3,), "ee_ori": (3,), "gripper_states": (2,), "joint_states": (6,)}
@@ -88,11 +92,14 @@ def _check_image(problems, group, key, where, samples):
     return None if dset is None else dset.shape[1:3]
 
 
-def _check_plucker(problems, group, key, where, samples):
-    dset = _check_frames(problems, group, key, where, samples, "float32", 6, "float32")
+def _check_cue(problems, group, key, where, samples, fmt):
+    """A cue's frames as its recorded format says: (T, H, W, channels) of its dtype; rays also
+    with unit directions and moments orthogonal to them (first frame)."""
+    what = "RGB" if fmt["dtype"] == "uint8" and fmt["channels"] == 3 else fmt["dtype"]
+    dset = _check_frames(problems, group, key, where, samples, fmt["dtype"], fmt["channels"], what)
     if dset is None:
         return None
-    if dset.shape[0] > 0:
+    if fmt["kind"] == "rays" and fmt["channels"] == 6 and dset.shape[0] > 0:
         frame = np.asarray(dset[0], dtype=np.float64)
         d, m = frame[..., :3], frame[..., 3:]
         if not np.allclose(np.linalg.norm(d, axis=-1), 1.0, atol=PLUCKER_TOL):
@@ -169,13 +176,10 @@ def _check_demo(problems, demo, where, views, summary, cues, azimuths):
         rgb_size = _check_image(problems, obs, key, ow, samples)
         if rgb_size is not None:
             summary["image_sizes"].setdefault(key, set()).add(tuple(rgb_size))
-        for name, kind, own_size in cues:
+        for name, _, fmt, own_size in cues:
             key = f"{view}_{name}"
             expected.add(key)
-            if kind == "plucker":
-                size = _check_plucker(problems, obs, key, ow, samples)
-            else:
-                size = _check_image(problems, obs, key, ow, samples)
+            size = _check_cue(problems, obs, key, ow, samples, fmt)
             if size is None:
                 continue
             summary["image_sizes"].setdefault(key, set()).add(tuple(size))
@@ -205,27 +209,29 @@ def _keys_of(demo):
 
 
 def _cue_list(problems, data, required):
-    """(name, type, size_px) of the cues the file must hold: data's cues attribute (or the
-    legacy axis_cue) plus `required` names; size_px is the cue's own square resolution, 0 for
-    the view's (every cue but a plucker cue with size_px)."""
+    """(name, type, format, size_px) of the cues the file must hold: data's cues attribute (or
+    the legacy axis_cue) plus `required` names; format as cue_format.cue_format reads it from the
+    entry; size_px is the cue's own square resolution, 0 for the view's."""
     text = _attr(data, "cues")
     cues = []
     if text is None:
-        cues.append(("axis_cue", "axis", 0))
+        cues.append(("axis_cue", "axis", cue_format.cue_format({"type": "axis"}), 0))
     else:
         if isinstance(text, bytes):
             text = text.decode("utf-8")
         try:
             listed = json.loads(text)
-            cues = [(str(c["name"]), str(c["type"]), int(c.get("size_px", 0))) for c in listed]
+            cues = [(str(c["name"]), str(c["type"]), cue_format.cue_format(c),
+                     cue_format.own_size(c)) for c in listed]
         except (TypeError, ValueError, KeyError, AttributeError) as e:
-            problems.append(f"data: attribute cues is not a JSON list of {{name, type}} ({e})")
-    names = {n for n, _, _ in cues}
+            problems.append(f"data: attribute cues is not a JSON list of {{name, type, format}} "
+                            f"({e})")
+    names = {c[0] for c in cues}
     for name in required:
         if name not in names:
-            if text is not None:
-                problems.append(f"data: cue '{name}' asked for but not in the cues attribute")
-            cues.append((name, "plucker" if name == "plucker" else "image", 0))
+            problems.append(f"data: cue '{name}' asked for but not in the cues attribute" +
+                            (" (the file has none: it predates the attribute)" if text is None
+                             else ""))
     return cues
 
 
@@ -254,8 +260,8 @@ def inspect(path, views=DEFAULT_VIEWS, required_cues=()):
             except (TypeError, ValueError) as e:
                 problems.append(f"data: env_args is not a JSON string ({e})")
         cues = _cue_list(problems, data, required_cues)
-        report["cues"] = [{"name": n, "type": t, **({"size_px": z} if z else {})}
-                          for n, t, z in cues]
+        report["cues"] = [{"name": n, "type": t, "format": f, **({"size_px": z} if z else {})}
+                          for n, t, f, z in cues]
         azimuths = None
         if isinstance(report["env_args"], dict) and "azimuths_deg" in report["env_args"]:
             azimuths = [float(a) for a in report["env_args"]["azimuths_deg"]]

@@ -245,3 +245,31 @@ def test_required_cues_must_be_listed_and_present(with_cues):
     assert inspect_demos.inspect(with_cues, VIEWS, ("plucker",))["ok"]
     r = inspect_demos.inspect(with_cues, VIEWS, ("trace",))
     assert "data: cue 'trace' asked for but not in the cues attribute" in r["problems"]
+
+
+def test_a_cue_is_checked_by_its_recorded_format_not_by_its_name_or_type(tmp_path):
+    """A cue of a type this checker has never heard of, whose entry carries the format the
+    harness recorded (float32, one channel): its arrays are checked by that format."""
+    path = make_file(tmp_path / "format.hdf5")
+    fmt = {"dtype": "float32", "channels": 1, "kind": "image"}
+    with h5py.File(path, "r+") as f:
+        data = f["data"]
+        data.attrs["cues"] = json.dumps([{"name": "heat", "type": "made_up", "format": fmt}])
+        for k in range(3):
+            demo = data[f"demo_{k}"]
+            steps = int(demo.attrs["num_samples"])
+            for view in VIEWS:
+                demo["obs"].create_dataset(f"{view}_heat",
+                                           data=np.zeros((steps, HEIGHT, WIDTH, 1), np.float32),
+                                           chunks=(1, HEIGHT, WIDTH, 1), compression="gzip")
+    r = inspect_demos.inspect(path)
+    assert r["ok"], r["problems"]
+    assert r["cues"] == [{"name": "heat", "type": "made_up", "format": fmt}]
+    r = spoil_and_inspect(path, lambda f: replace(
+        f, "data/demo_2/obs/agentview_heat", np.zeros((3, HEIGHT, WIDTH, 1), np.uint8),
+        chunks=(1, HEIGHT, WIDTH, 1), compression="gzip"))
+    assert "data/demo_2/obs/agentview_heat: dtype uint8, expected float32" in r["problems"]
+    r = spoil_and_inspect(path, lambda f: f["data"].attrs.__setitem__("cues", json.dumps(
+        [{"name": "heat", "type": "made_up", "format": {"dtype": "int7"}}])))
+    assert any(p.startswith("data: attribute cues is not a JSON list") and "int7" in p
+               for p in r["problems"]), r["problems"]
