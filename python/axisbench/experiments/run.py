@@ -43,9 +43,10 @@ from axisbench.serving import ReferenceServer, ServerError, log_tail
 PY = "/usr/bin/python3"
 HARNESS_SOURCES = ("CMakeLists.txt", "src", "include", "robots", "tasks/assets")
 PACKAGE = "python/axisbench/"
-TRAIN_SCRIPTS = tuple(PACKAGE + m for m in ("train_bc.py", "bc_model.py", "numerics.py"))
+TRAIN_SCRIPTS = tuple(PACKAGE + m for m in ("train_bc.py", "bc_model.py", "cue_format.py",
+                                            "numerics.py"))
 SERVER_SCRIPTS = tuple(PACKAGE + m for m in ("serve_policy.py", "protocol.py", "bc_model.py",
-                                             "numerics.py"))
+                                             "cue_format.py", "numerics.py"))
 DONE = "done.json"
 
 
