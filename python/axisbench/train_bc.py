@@ -35,7 +35,6 @@ import hashlib
 import json
 import os
 import pathlib
-import sys
 import time
 
 import h5py
