@@ -371,3 +371,17 @@ class Predictor:
     def infer(self, obs: dict) -> np.ndarray:
         views, rays, state = observation_inputs(obs, self.config)
         return self.predict(views, state, rays)[0]
+
+    def infer_batch(self, observations, one_pass=True) -> np.ndarray:
+        """(N, chunk, 7) for N observations. one_pass: one forward pass for the batch (oneDNN
+        may then sum in another order than for one observation: answers can differ from
+        infer()'s in the last float32 bits); else one pass per observation, infer()'s answers
+        bit for bit."""
+        if not one_pass:
+            return np.stack([self.infer(obs) for obs in observations])
+        inputs = [observation_inputs(obs, self.config) for obs in observations]
+        views = [np.concatenate([x[0][v] for x in inputs]) for v in range(len(inputs[0][0]))]
+        rays = [None if inputs[0][1][v] is None else np.concatenate([x[1][v] for x in inputs])
+                for v in range(len(inputs[0][1]))]
+        state = np.concatenate([np.asarray(x[2], dtype=np.float32).reshape(1, -1) for x in inputs])
+        return self.predict(views, state, rays)

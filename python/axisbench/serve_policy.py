@@ -7,7 +7,15 @@ it replies with one binary frame holding a msgpack map {"actions": float32 array
 with bin keys b"__ndarray__" -> True, b"data", b"dtype", b"shape". When handling a request
 raises, the server sends the traceback as a text frame and closes the connection (code 1011).
 
-Policies are classes with infer(obs) -> dict and reset(); add one to POLICIES to serve it.
+Batched requests (--max-batch N, advertised as "max_batch" in the metadata): a frame
+{"batch": [obs, ...]} of at most N observations is answered by {"batch": [reply, ...]}, one
+reply per observation in order, each what an unbatched request would get, with one
+"server_timing" and "request_index" for the frame. --latency-ms L makes every request, batched
+or not, take at least L ms (a simulated GPU model: the time does not grow with the batch; the
+wait does not block other connections).
+
+Policies are classes with infer(obs) -> dict, infer_batch(list) -> list of dicts (default:
+infer per entry) and reset(); add one to POLICIES to serve it.
 
 Run with Debian's interpreter (/usr/bin/python3: numpy, msgpack, websockets 10.4). On start
 the server prints one line to stdout, "serve_policy: listening on ws://HOST:PORT" (with the
@@ -59,6 +67,10 @@ class BasePolicy:
 
     def infer(self, obs: dict) -> dict:
         raise NotImplementedError
+
+    def infer_batch(self, observations: list) -> list:
+        """One reply per observation, in order."""
+        return [self.infer(obs) for obs in observations]
 
     def reset(self) -> None:
         pass
@@ -166,6 +178,7 @@ class BCPolicy(BasePolicy):
         bc_model.torch.set_num_threads(args.threads)
         self.bc_model = bc_model
         self.predictor = bc_model.Predictor(args.checkpoint)
+        self.batch_invariant = args.batch_invariant
         self.chunk = self.predictor.config["chunk"]
         self.action_dim = bc_model.ACTION_DIM
         self.infer_ms = []
@@ -174,6 +187,7 @@ class BCPolicy(BasePolicy):
         meta = super().metadata()
         meta["checkpoint"] = str(self.predictor.checkpoint.get("train", {}).get("demos_file", ""))
         meta["bc_config"] = self.predictor.config
+        meta["batch_invariant"] = self.batch_invariant
         meta["cues"] = [c["name"] for c in self.bc_model.config_cues(self.predictor.config)]
         return meta
 
@@ -182,6 +196,13 @@ class BCPolicy(BasePolicy):
         actions = self.predictor.infer(obs)
         self.infer_ms.append((time.monotonic() - start) * 1e3)
         return {"actions": actions[0] if self.chunk == 1 else actions}
+
+    def infer_batch(self, observations):
+        """One forward pass for the whole batch, or one per entry with --batch-invariant."""
+        start = time.monotonic()
+        actions = self.predictor.infer_batch(observations, one_pass=not self.batch_invariant)
+        self.infer_ms.append((time.monotonic() - start) * 1e3)
+        return [{"actions": a[0] if self.chunk == 1 else a} for a in actions]
 
     def stats(self):
         out = {**super().stats(), "queries": len(self.infer_ms),
@@ -204,7 +225,8 @@ POLICIES = {cls.name: cls for cls in (ZeroPolicy, NoisePolicy, OraclePolicy, BCP
 # ------------------------------------------------------------------------------------------
 # faults (testing aids)
 
-FAULTS = ("nan", "bad-shape", "text-error", "hang", "delay", "close")
+FAULTS = ("nan", "bad-shape", "text-error", "hang", "delay", "close",
+          "batch-short", "entry-nan", "entry-missing")
 
 
 class InjectedFault(RuntimeError):
@@ -219,6 +241,7 @@ class Faults:
         self.after = args.fault_after
         self.count = args.fault_count
         self.delay = args.fault_delay
+        self.entry = args.fault_entry
 
     def applies(self, index: int) -> bool:
         if self.kind is None or index < self.after:
@@ -276,16 +299,42 @@ def describe_observation(obs: dict) -> dict:
 
 
 class PolicyServer:
-    def __init__(self, policy: BasePolicy, faults: Faults, max_size: int, record_keys=None):
+    def __init__(self, policy: BasePolicy, faults: Faults, max_size: int, record_keys=None,
+                 max_batch=None, latency_ms=0.0):
         self.policy = policy
+        self.max_batch = max_batch  # None: one observation per request
+        self.latency_s = latency_ms / 1e3
         self.faults = faults
         self.max_size = max_size
         self.requests = 0  # requests received, all connections together
         self.record_keys = record_keys  # path: the first observation's keys are written there
 
+    def metadata(self) -> dict:
+        meta = self.policy.metadata()
+        if self.max_batch is not None:
+            meta["max_batch"] = self.max_batch
+        if self.latency_s > 0:
+            meta["simulated_latency_ms"] = self.latency_s * 1e3
+        return meta
+
+    def batch_of(self, obs: dict):
+        """The observations of a batched request, or None for a single observation."""
+        if "batch" not in obs:
+            return None
+        batch = obs["batch"]
+        if self.max_batch is None:
+            raise ValueError("a batched request, but this server answers one observation per "
+                             "request (start it with --max-batch N)")
+        if not isinstance(batch, list) or not batch or not all(isinstance(o, dict) for o in batch):
+            raise ValueError("\"batch\" must be a non-empty list of observation maps")
+        if len(batch) > self.max_batch:
+            raise ValueError(f"a batch of {len(batch)} observations; this server takes at most "
+                             f"{self.max_batch} (--max-batch)")
+        return batch
+
     async def handler(self, websocket):
         logger.info("connection from %s", websocket.remote_address)
-        await websocket.send(packb(self.policy.metadata()))
+        await websocket.send(packb(self.metadata()))
         prev_total_ms = None
         while True:
             try:
@@ -300,12 +349,19 @@ class PolicyServer:
                 unpacked = time.monotonic()
                 if not isinstance(obs, dict):
                     raise ValueError(f"expected a map, got {type(obs).__name__}")
+                batch = self.batch_of(obs)
                 if self.record_keys is not None and index == 0:
                     tmp = pathlib.Path(str(self.record_keys) + ".tmp")
-                    tmp.write_text(json.dumps(describe_observation(obs), indent=1))
+                    tmp.write_text(json.dumps(describe_observation(
+                        obs if batch is None else batch[0]), indent=1))
                     tmp.replace(self.record_keys)
-                reply = self.policy.infer(obs)
+                if batch is None:
+                    reply = self.policy.infer(obs)
+                else:
+                    reply = {"batch": self.policy.infer_batch(batch)}
                 inferred = time.monotonic()
+                if self.latency_s > 0:
+                    await asyncio.sleep(max(0.0, self.latency_s - (inferred - start)))
                 reply = await self.apply_fault(fault, reply, websocket)
                 if reply is None:
                     return
@@ -330,7 +386,18 @@ class PolicyServer:
         """The reply to send after `fault`, or None when no reply is to be sent."""
         if fault is None:
             return reply
-        if fault == "nan":
+        entries = reply.get("batch")
+        if fault in ("batch-short", "entry-nan", "entry-missing") and entries is None:
+            raise InjectedFault(f"injected fault {fault} needs a batched request")
+        if fault == "batch-short":
+            reply["batch"] = entries[:-1]
+        elif fault == "entry-nan":
+            entry = entries[min(self.faults.entry, len(entries) - 1)]
+            entry["actions"] = entry["actions"].copy()
+            entry["actions"].flat[0] = np.nan
+        elif fault == "entry-missing":
+            entries[min(self.faults.entry, len(entries) - 1)].pop("actions")
+        elif fault == "nan":
             reply["actions"] = reply["actions"].copy()
             reply["actions"].flat[0] = np.nan
         elif fault == "bad-shape":
@@ -354,7 +421,8 @@ async def serve(args):
     if not args.no_fast_unmask and use_fast_unmask():
         logger.info("unmasking frames with numpy (websockets has no C speedups)")
     policy = POLICIES[args.policy](args)
-    server = PolicyServer(policy, Faults(args), args.max_size_mb << 20, args.record_keys)
+    server = PolicyServer(policy, Faults(args), args.max_size_mb << 20, args.record_keys,
+                          args.max_batch, args.latency_ms)
     loop = asyncio.get_running_loop()
     stop = loop.create_future()
     for sig in (signal.SIGTERM, signal.SIGINT):
@@ -388,6 +456,9 @@ numbered from 0 across all connections):
   hang        never reply (the handler ends when the client disconnects)
   delay       reply after --fault-delay seconds
   close       close the connection (code 1000) instead of replying
+  batch-short a batched reply with one entry fewer than the request had
+  entry-nan   entry --fault-entry of a batched reply has a NaN action
+  entry-missing  entry --fault-entry of a batched reply has no "actions"
 Every reply carries "request_index", the request's number.""")
     p.add_argument("--policy", choices=sorted(POLICIES), required=True)
     p.add_argument("--host", default="127.0.0.1")
@@ -400,10 +471,20 @@ Every reply carries "request_index", the request's number.""")
     p.add_argument("--lift", type=float, default=0.15, help="oracle: lift after closing, m")
     p.add_argument("--checkpoint", default=None, help="bc: checkpoint from train_bc.py")
     p.add_argument("--threads", type=int, default=1, help="bc: torch threads")
+    p.add_argument("--batch-invariant", action="store_true",
+                   help="bc: answer a batch with one forward pass per entry, so every answer is "
+                        "bit for bit the unbatched one (one pass for the batch is faster, and "
+                        "may differ in the last float32 bits)")
     p.add_argument("--action-dim", type=int, default=7)
     p.add_argument("--chunk", type=int, default=None,
                    help="reply with H actions, shape (H, action_dim); default one, (action_dim,)")
     p.add_argument("--max-size-mb", type=int, default=64, help="largest request accepted")
+    p.add_argument("--max-batch", type=int, default=None, metavar="N",
+                   help="accept {\"batch\": [...]} requests of up to N observations (advertised "
+                        "as max_batch); bc runs one forward pass per batch")
+    p.add_argument("--latency-ms", type=float, default=0.0, metavar="L",
+                   help="simulated server: every request takes at least L ms, whatever its batch "
+                        "size (advertised as simulated_latency_ms)")
     p.add_argument("--no-fast-unmask", action="store_true",
                    help="keep websockets' pure-Python frame unmasking (see use_fast_unmask)")
     p.add_argument("--startup-delay", type=float, default=0.0,
@@ -414,6 +495,8 @@ Every reply carries "request_index", the request's number.""")
     p.add_argument("--fault-count", type=int, default=0, metavar="M",
                    help="testing aid: the fault hits M requests (0: all from then on)")
     p.add_argument("--fault-delay", type=float, default=1.0, help="testing aid: delay, seconds")
+    p.add_argument("--fault-entry", type=int, default=0, metavar="I",
+                   help="testing aid: the batch entry entry-nan and entry-missing hit")
     p.add_argument("-v", "--verbose", action="store_true", help="log each connection")
     p.add_argument("--stats", default=None, metavar="FILE",
                    help="on stop, write what the policy measured as JSON (bc: queries, inference "
@@ -425,6 +508,10 @@ Every reply carries "request_index", the request's number.""")
         p.error("--chunk must be at least 1")
     if args.action_dim < 1:
         p.error("--action-dim must be at least 1")
+    if args.max_batch is not None and args.max_batch < 1:
+        p.error("--max-batch must be at least 1")
+    if args.latency_ms < 0:
+        p.error("--latency-ms must not be negative")
     return args
 
 

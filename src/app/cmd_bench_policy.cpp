@@ -89,4 +89,73 @@ void RegisterBenchPolicy(CLI::App& bench) {
   });
 }
 
+void RegisterBenchBatch(CLI::App& bench) {
+  auto* cmd = bench.add_subcommand(
+      "batch", "episodes/min by --batch and worker count against a simulated slow server");
+  auto o = std::make_shared<eval::BatchBenchOptions>();
+  auto json = std::make_shared<bool>(false);
+  cmd->add_flag("--json", *json, "print one JSON object");
+  cmd->add_option("--task", o->task, "task file");
+  cmd->add_option("--batch", o->batches, "batch sizes, e.g. 1,2,4,8,16")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--workers", o->workers, "worker counts, e.g. 1,2")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--latency-ms", o->latency_ms,
+                  "the simulated server's time per request, whatever its batch (0: none)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--checkpoint", o->checkpoint, "also rows against the BC server of this checkpoint");
+  cmd->add_option("--episodes", o->episodes, "episodes per row")->check(CLI::PositiveNumber);
+  cmd->add_option("--steps", o->max_steps, "control steps per episode")->check(CLI::PositiveNumber);
+  cmd->add_flag("!--no-null", o->null_policy, "skip the in-process null policy rows");
+  cmd->callback([o, json] {
+    const auto rows = eval::BenchBatch(*o);
+    const auto base = [&](const eval::BatchBenchRow& row) {
+      for (const auto& r : rows) {
+        if (r.server == row.server && r.workers == row.workers && r.batch == 1) {
+          return r.episodes_per_min;
+        }
+      }
+      return 0.0;
+    };
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& row : rows) {
+      const double b = base(row);
+      out.push_back({{"server", row.server}, {"workers", row.workers}, {"batch", row.batch},
+                     {"episodes", row.episodes}, {"steps", row.steps}, {"wall_s", row.wall_s},
+                     {"episodes_per_min", row.episodes_per_min},
+                     {"control_steps_per_s", row.control_steps_per_s},
+                     {"speedup_vs_batch_1", b > 0 ? row.episodes_per_min / b : 0.0},
+                     {"seconds", {{"advance", row.advance_s}, {"observation", row.observation_s},
+                                  {"submit", row.submit_s}, {"collect", row.collect_s}}}});
+    }
+    if (*json) {
+      std::cout << nlohmann::json({{"benchmark", "batch"},
+                                   {"rows", out},
+                                   {"settings",
+                                    {{"task", o->task}, {"episodes", o->episodes},
+                                     {"steps", o->max_steps}, {"latency_ms", o->latency_ms},
+                                     {"checkpoint", o->checkpoint}}}})
+                       .dump()
+                << "\n";
+      return;
+    }
+    std::printf("batch benchmark (%s, %d episodes x %d steps a row, both views + cues)\n",
+                o->task.c_str(), o->episodes, o->max_steps);
+    std::printf("  %-17s %7s %5s %12s %8s   per control step, ms: %s\n", "server", "workers",
+                "batch", "episodes/min", "speedup", "step+render  obs  send  wait");
+    for (const auto& j : out) {
+      const auto& t = j["seconds"];
+      const double steps = j["steps"].get<double>();
+      const auto ms = [&](const char* key) { return 1e3 * t[key].get<double>() / steps; };
+      std::printf("  %-17s %7d %5d %12.1f %7.2fx   %11.2f %5.2f %5.2f %5.2f\n",
+                  j["server"].get<std::string>().c_str(), j["workers"].get<int>(),
+                  j["batch"].get<int>(), j["episodes_per_min"].get<double>(),
+                  j["speedup_vs_batch_1"].get<double>(), ms("advance"), ms("observation"),
+                  ms("submit"), ms("collect"));
+    }
+  });
+}
+
 }  // namespace axisbench::app

@@ -25,6 +25,10 @@ void RegisterEval(CLI::App& app) {
   cmd->add_flag("--privileged", o->privileged, "add privileged/* object poses (oracle servers)");
   cmd->add_option("--out", *out, "run directory (rerun to resume)")->required();
   cmd->add_option("--workers", o->workers, "worker processes")->check(CLI::PositiveNumber);
+  cmd->add_option("--batch", o->batch,
+                  "observations per policy request; above 1 each worker holds 2 x K episodes "
+                  "and the server must advertise max_batch >= K")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--shard", *shard, "run the slice i/N of the sweep");
   cmd->add_option("--limit", o->limit, "run at most K of the missing episodes");
   cmd->add_option("--request-timeout", o->request_timeout_s, "seconds per policy request");

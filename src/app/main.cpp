@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   axisbench::app::RegisterBenchPhysics(*bench);
   axisbench::app::RegisterBenchRender(*bench);
   axisbench::app::RegisterBenchPolicy(*bench);
+  axisbench::app::RegisterBenchBatch(*bench);
   axisbench::app::RegisterBenchDemo(*bench);
   try {
     app.parse(argc, argv);

@@ -2,10 +2,14 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
+
+#include "axisbench/core/json.hpp"
 
 #include "axisbench/eval/evaluate.hpp"
 #include "axisbench/policy/bench.hpp"
@@ -13,37 +17,68 @@
 
 namespace axisbench::eval {
 
+namespace {
+
+namespace fs = std::filesystem;
+
+// Runs `episodes` episodes of `max_steps` control steps (a row of bowl positions across the
+// table) with `base`'s policy, workers and batch, in a scratch directory; what it took.
+struct SweepRun {
+  double wall_s = 0;
+  int steps = 0, episodes = 0;
+  core::Json timing = core::Json::object();  // the workers' timing files, summed
+};
+
+SweepRun RunBenchSweep(const std::string& task, int episodes, int max_steps, EvalOptions eo) {
+  const fs::path dir = fs::temp_directory_path() / ("axb_bench_loop_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const int n = std::max(episodes, eo.workers);
+  core::Json sweep = {{"name", "bench"},
+                      {"grid", {{"object", "bowl"}, {"nx", n}, {"ny", 1},
+                                {"center", {0.5, 0.0}}, {"extent", {0.3, 0.3}}}},
+                      {"max_steps", max_steps},
+                      {"replan_steps", 1}};
+  core::WriteJsonFile(dir / "sweep.json", sweep);
+  eo.task = task;
+  eo.sweep = dir / "sweep.json";
+  eo.out = dir / "run";
+  eo.progress = false;
+  eo.record_timing = true;
+  const auto t0 = std::chrono::steady_clock::now();
+  RunEvaluation(eo);
+  SweepRun run;
+  run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  for (const auto& e : ReadEpisodes(eo.out)) {
+    run.steps += e["steps"].get<int>();
+    ++run.episodes;
+  }
+  for (const auto& f : fs::directory_iterator(eo.out / "timing")) {
+    const core::Json worker = core::ReadJsonFile(f.path());
+    for (const auto& [key, value] : worker.items()) {
+      run.timing[key] = run.timing.value(key, 0.0) + value.get<double>();
+    }
+  }
+  fs::remove_all(dir);
+  return run;
+}
+
+}  // namespace
+
 std::vector<ClosedLoopBenchRow> BenchClosedLoop(const ClosedLoopBenchOptions& options) {
-  namespace fs = std::filesystem;
   std::unique_ptr<policy::LocalPolicyServer> server;
   if (options.server) {
     policy::LocalServerOptions server_options;
     server_options.args = {"--policy", "zero"};
     server = std::make_unique<policy::LocalPolicyServer>(server_options);
   }
-  const fs::path dir = fs::temp_directory_path() / ("axb_bench_loop_" + std::to_string(getpid()));
   std::vector<ClosedLoopBenchRow> rows;
-  const auto run = [&](const std::string& name, int w, const EvalOptions& base) {
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    const int n = std::max(options.episodes, w);
-    core::Json sweep = {{"name", "bench"},
-                        {"grid", {{"object", "bowl"}, {"nx", n}, {"ny", 1},
-                                  {"center", {0.5, 0.0}}, {"extent", {0.3, 0.3}}}},
-                        {"max_steps", options.max_steps},
-                        {"replan_steps", 1}};
-    core::WriteJsonFile(dir / "sweep.json", sweep);
-    EvalOptions eo = base;
-    eo.task = options.task;
-    eo.sweep = dir / "sweep.json";
-    eo.out = dir / "run";
+  const auto run = [&](const std::string& name, int w, EvalOptions eo) {
     eo.workers = w;
-    eo.progress = false;
-    const auto t0 = std::chrono::steady_clock::now();
-    RunEvaluation(eo);
+    const SweepRun r = RunBenchSweep(options.task, options.episodes, options.max_steps, eo);
     ClosedLoopBenchRow row;
-    row.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    for (const auto& e : ReadEpisodes(eo.out)) row.steps += e["steps"].get<int>();
+    row.wall_s = r.wall_s;
+    row.steps = r.steps;
     row.policy = name;
     row.workers = w;
     row.control_steps_per_s = row.steps / row.wall_s;
@@ -60,7 +95,61 @@ std::vector<ClosedLoopBenchRow> BenchClosedLoop(const ClosedLoopBenchOptions& op
     eo.in_process_policy = [] { return std::make_unique<policy::NullPolicy>(); };
     for (int w : options.workers) run("null_in_process", w, eo);
   }
-  fs::remove_all(dir);
+  return rows;
+}
+
+std::vector<BatchBenchRow> BenchBatch(const BatchBenchOptions& options) {
+  struct Server {
+    std::string name;
+    std::vector<std::string> args;
+  };
+  const std::string max_batch =
+      std::to_string(*std::max_element(options.batches.begin(), options.batches.end()));
+  std::vector<Server> servers;
+  if (options.latency_ms > 0) {
+    char name[64];
+    std::snprintf(name, sizeof name, "simulated_%gms", options.latency_ms);
+    servers.push_back({name, {"--policy", "zero", "--latency-ms", std::to_string(options.latency_ms)}});
+  }
+  if (!options.checkpoint.empty()) {
+    servers.push_back({"bc", {"--policy", "bc", "--checkpoint", options.checkpoint}});
+  }
+  std::vector<BatchBenchRow> rows;
+  const auto add = [&](const std::string& name, int w, int k, EvalOptions eo) {
+    eo.workers = w;
+    eo.batch = k;
+    const SweepRun r = RunBenchSweep(options.task, options.episodes, options.max_steps, eo);
+    BatchBenchRow row;
+    row.server = name;
+    row.workers = w;
+    row.batch = k;
+    row.episodes = r.episodes;
+    row.steps = r.steps;
+    row.wall_s = r.wall_s;
+    row.episodes_per_min = r.episodes / r.wall_s * 60;
+    row.control_steps_per_s = r.steps / r.wall_s;
+    row.advance_s = r.timing.value("advance_s", 0.0);
+    row.observation_s = r.timing.value("observation_s", 0.0);
+    row.submit_s = r.timing.value("submit_s", 0.0);
+    row.collect_s = r.timing.value("collect_s", 0.0);
+    rows.push_back(row);
+  };
+  for (const Server& s : servers) {
+    policy::LocalServerOptions server_options;
+    server_options.args = s.args;
+    server_options.args.insert(server_options.args.end(), {"--max-batch", max_batch});
+    const policy::LocalPolicyServer server(server_options);
+    EvalOptions eo;
+    eo.policy_url = server.url();
+    for (int w : options.workers) {
+      for (int k : options.batches) add(s.name, w, k, eo);
+    }
+  }
+  if (options.null_policy) {
+    EvalOptions eo;
+    eo.in_process_policy = [] { return std::make_unique<policy::NullPolicy>(); };
+    for (int w : options.workers) add("null_in_process", w, 1, eo);
+  }
   return rows;
 }
 

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -25,6 +26,12 @@ namespace {
 
 namespace fs = std::filesystem;
 constexpr const char* kEpisodesFile = "episodes.jsonl";
+
+std::string HashHex(uint64_t h) {
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
+  return text;
+}
 
 core::Json EpisodeRecord(const SweepSpec& sweep, const EpisodeSpec& e, const EpisodeStats& s) {
   const auto& p = sweep.perturbations[e.perturbation];
@@ -48,6 +55,7 @@ core::Json EpisodeRecord(const SweepSpec& sweep, const EpisodeSpec& e, const Epi
           {"wall_s", s.wall_s},
           {"latency_ms", {{"mean", mean}, {"p50", Quantile(s.latency_ms, 0.5)},
                           {"p95", Quantile(s.latency_ms, 0.95)}}},
+          {"actions_hash", HashHex(s.actions_hash)},
           {"error", s.error.empty() ? core::Json(nullptr) : core::Json(s.error)}};
 }
 
@@ -128,6 +136,28 @@ struct WorkerResult {
   std::string reason;
 };
 
+// Where a worker's time went (EvalOptions::record_timing), seconds.
+struct WorkerTiming {
+  double advance_s = 0;      // stepping: physics, rendering and cues of every control step
+  double observation_s = 0;  // building the policy observations
+  double submit_s = 0;       // encoding and sending requests
+  double collect_s = 0;      // waiting for replies and decoding them
+  int requests = 0, observations = 0;
+
+  core::Json ToJson() const {
+    return {{"advance_s", advance_s}, {"observation_s", observation_s}, {"submit_s", submit_s},
+            {"collect_s", collect_s}, {"requests", requests}, {"observations", observations}};
+  }
+};
+
+// Adds the seconds `f` takes to `total`.
+template <typename F>
+void Timed(double& total, F&& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 policy::ClientOptions ClientOptionsOf(const EvalOptions& o) {
   policy::ClientOptions client;
   client.connect_timeout_s = o.connect_timeout_s;
@@ -137,10 +167,10 @@ policy::ClientOptions ClientOptionsOf(const EvalOptions& o) {
 
 // Connects to the policy server; when it cannot be reached, the message says so, names the
 // url and the option that sets how long to wait (the parent's probe and each worker use it).
-template <typename Client>
-std::unique_ptr<Client> Connect(const EvalOptions& o) {
+template <typename Client, typename... Args>
+std::unique_ptr<Client> Connect(const EvalOptions& o, Args... args) {
   try {
-    return std::make_unique<Client>(o.policy_url, ClientOptionsOf(o));
+    return std::make_unique<Client>(o.policy_url, ClientOptionsOf(o), args...);
   } catch (const InputError&) {
     throw;  // the server answered with something that is not metadata: its message says so
   } catch (const Error& e) {
@@ -151,88 +181,190 @@ std::unique_ptr<Client> Connect(const EvalOptions& o) {
   }
 }
 
-// Runs `todo` (episode indices) in this process.
+using Clock = std::chrono::steady_clock;
+
+// One episode a worker holds: its world, its observer (sharing the worker's renderer), its
+// video and the episode in progress. Held by pointer: the step callback refers to it.
+struct Slot {
+  EpisodeSpec spec;
+  std::unique_ptr<sim::World> world;
+  std::unique_ptr<Observer> observer;
+  std::unique_ptr<io::VideoWriter> video;
+  core::Image tile, blank;
+  std::optional<Episode> episode;
+};
+
+// Slots that share one policy (one connection) and have at most one request at the server.
+struct Group {
+  std::vector<std::unique_ptr<Slot>> slots;
+  std::unique_ptr<policy::Policy> policy;
+  std::vector<Slot*> asked;  // the slots whose observations are in the request, in its order
+  Clock::time_point sent;
+};
+
+// The step callback that adds each step's views to the slot's video: each rendered view's RGB,
+// then its first image cue at the RGB's size (black if there is none). A view the sweep does
+// not render (observation.wrist false) is left out.
+StepCallback VideoRecorder(Slot& slot) {
+  return [&slot](const sim::World&, const Frame& f, const sim::Action&) {
+    const Observer& observer = *slot.observer;
+    auto first_image_cue = [&](const View& v) -> const core::Image* {
+      for (size_t i = 0; i < observer.cues().size(); ++i) {
+        const core::Image& c = v.cues[i].image;
+        if (observer.cues()[i].format().dtype == cue::CueDtype::kUint8 && c.height == v.rgb.height) {
+          return &c;
+        }
+      }
+      slot.blank.Resize(v.rgb.width, v.rgb.height);
+      return &slot.blank;
+    };
+    std::vector<const core::Image*> views;
+    for (const View* v : {&f.front, &f.wrist}) {
+      if (v->rgb.height > 0) views.push_back(&v->rgb);
+    }
+    for (const View* v : {&f.front, &f.wrist}) {
+      if (v->rgb.height > 0) views.push_back(first_image_cue(*v));
+    }
+    io::TileHorizontally(views, &slot.tile);
+    slot.video->Add(slot.tile);
+  };
+}
+
+// Runs `todo` (episode indices) in this process, holding up to `o.batch` episodes per request.
+// With a batch above one, two groups of that many episodes alternate, each on its own
+// connection: one group steps while the other's request is at the server. An episode's
+// outcome depends on its index only, not on the batch, its slot or its neighbours.
 WorkerResult RunWorker(const EvalOptions& o, const task::TaskSpec& task, const SweepSpec& sweep,
                        const std::vector<int>& todo) {
   WorkerResult r;
   if (todo.empty()) return r;
-  const std::unique_ptr<policy::Policy> policy =
-      o.in_process_policy ? o.in_process_policy() : Connect<policy::RemotePolicy>(o);
+  const bool batched = o.batch > 1;
   // The world model is built once per worker (URDFs parsed, meshes loaded once); each episode
-  // gets a fresh world of it.
+  // gets a fresh world of it. One renderer per worker, shared by the slots' observers.
   const auto model = std::make_shared<const sim::WorldModel>(task::MakeWorldSpec(task));
-  std::unique_ptr<sim::World> world;
-  std::unique_ptr<Observer> observer;
+  const Observer renderer_owner(task, model->VisualModel(), sweep.observation);
   EpisodeOptions eo;
   eo.max_steps = sweep.max_steps;
   eo.replan_steps = sweep.replan_steps;
+
+  std::vector<Group> groups(batched ? 2 : 1);
+  for (Group& g : groups) {
+    g.policy = o.in_process_policy ? o.in_process_policy()
+                                   : Connect<policy::RemotePolicy>(o, batched);
+    for (int i = 0; i < o.batch; ++i) {
+      auto slot = std::make_unique<Slot>();
+      slot->observer = renderer_owner.Sibling();
+      g.slots.push_back(std::move(slot));
+    }
+  }
+
+  size_t next = 0;  // into todo
+  // Starts the next episode of the share in `slot`; false when there is none.
+  const auto start = [&](Group& g, Slot& slot) {
+    slot.episode.reset();
+    slot.video.reset();
+    if (next == todo.size()) return false;
+    const int index = todo[next++];
+    slot.spec = EnumerateEpisode(task, sweep, index);
+    // A fresh world per episode: its initial state depends on (sweep, index) only.
+    slot.world = std::make_unique<sim::World>(
+        model, task::SimPlacement(task, EpisodePlacement(task, sweep, slot.spec)));
+    slot.observer->SetEpisode(sweep.azimuth_offsets_deg[slot.spec.azimuth],
+                              sweep.perturbations[slot.spec.perturbation], slot.spec.seed);
+    StepCallback record;
+    if (o.video != EvalOptions::Video::kNone) {
+      const fs::path path = o.out / "videos" / ("episode_" + std::to_string(index) + ".mp4");
+      fs::create_directories(path.parent_path());
+      slot.video = std::make_unique<io::VideoWriter>(path, task.physics.control_hz);
+      record = VideoRecorder(slot);
+    }
+    // A policy shared by a batch is not reset: those over the wire keep no episode state.
+    if (g.slots.size() == 1) g.policy->Reset();
+    slot.episode.emplace(*slot.world, *slot.observer, task, eo, std::move(record));
+    return true;
+  };
+
   int consecutive_errors = 0;
   bool metadata_recorded = false;
-  for (int index : todo) {
-    const EpisodeSpec e = EnumerateEpisode(task, sweep, index);
-    // A fresh world per episode: its initial state depends on (sweep, index) only.
-    world = std::make_unique<sim::World>(
-        model, task::SimPlacement(task, EpisodePlacement(task, sweep, e)));
-    if (!observer) {
-      observer = std::make_unique<Observer>(task, model->VisualModel(), sweep.observation);
-    }
-    observer->SetEpisode(sweep.azimuth_offsets_deg[e.azimuth], sweep.perturbations[e.perturbation],
-                         e.seed);
-    std::unique_ptr<io::VideoWriter> video;
-    StepCallback record;
-    core::Image tile, blank;
-    const fs::path video_path =
-        o.out / "videos" / ("episode_" + std::to_string(index) + ".mp4");
-    if (o.video != EvalOptions::Video::kNone) {
-      fs::create_directories(video_path.parent_path());
-      video = std::make_unique<io::VideoWriter>(video_path, task.physics.control_hz);
-      record = [&](const sim::World&, const Frame& f, const sim::Action&) {
-        // Each rendered view's RGB, then its first image cue at the RGB's size (black if
-        // there is none). A view the sweep does not render (observation.wrist false) is left out.
-        auto first_image_cue = [&](const View& v) -> const core::Image* {
-          for (size_t i = 0; i < observer->cues().size(); ++i) {
-            const core::Image& c = v.cues[i].image;
-            if (observer->cues()[i].format().dtype == cue::CueDtype::kUint8 &&
-                c.height == v.rgb.height) {
-              return &c;
-            }
-          }
-          blank.Resize(v.rgb.width, v.rgb.height);
-          return &blank;
-        };
-        std::vector<const core::Image*> views;
-        for (const View* v : {&f.front, &f.wrist}) {
-          if (v->rgb.height > 0) views.push_back(&v->rgb);
-        }
-        for (const View* v : {&f.front, &f.wrist}) {
-          if (v->rgb.height > 0) views.push_back(first_image_cue(*v));
-        }
-        io::TileHorizontally(views, &tile);
-        video->Add(tile);
-      };
-    }
-    const EpisodeStats s = RunEpisode(*world, *observer, *policy, task, eo, record);
-    if (video && video->frames() > 0 &&
+  WorkerTiming timing;
+  const auto finish = [&](Group& g, Slot& slot) {
+    const EpisodeStats& s = slot.episode->stats();
+    if (slot.video && slot.video->frames() > 0 &&
         (o.video == EvalOptions::Video::kAll || !s.success)) {
-      video->Close();
+      slot.video->Close();
     }
     if (s.error.empty() && !metadata_recorded) {
-      RecordPolicyMetadata(o.out, policy->metadata());
+      RecordPolicyMetadata(o.out, g.policy->metadata());
       metadata_recorded = true;
     }
-    AppendLine(o.out / kEpisodesFile, EpisodeRecord(sweep, e, s).dump());
+    AppendLine(o.out / kEpisodesFile, EpisodeRecord(sweep, slot.spec, s).dump());
     ++r.ran;
-    if (!s.error.empty()) {
-      ++r.errors;
-      if (++consecutive_errors >= o.max_consecutive_errors) {
-        r.stopped = true;
-        r.reason = std::to_string(consecutive_errors) + " episodes in a row ended in an error (last: " +
-                   s.error + ")";
-        return r;
+    r.errors += !s.error.empty();
+    if (s.error.empty()) consecutive_errors = 0;
+  };
+
+  int active = 0;
+  for (Group& g : groups) {
+    for (auto& slot : g.slots) active += start(g, *slot);
+  }
+  while (active > 0) {
+    for (Group& g : groups) {
+      if (!g.asked.empty()) {
+        // The answers, each to its episode. A request that ended episodes in an error counts
+        // once towards the worker's limit, however many episodes it held.
+        std::vector<policy::BatchReply> replies;
+        Timed(timing.collect_s, [&] { replies = g.policy->Collect(); });
+        const double ms = std::chrono::duration<double, std::milli>(Clock::now() - g.sent).count();
+        std::string last_error;
+        for (size_t i = 0; i < g.asked.size(); ++i) {
+          Episode& e = *g.asked[i]->episode;
+          if (replies[i].error.empty()) {
+            e.Deliver(replies[i].chunk, ms);
+          } else {
+            e.Fail(replies[i].error);
+          }
+          if (e.ended() && !e.stats().error.empty()) last_error = e.stats().error;
+        }
+        g.asked.clear();
+        if (!last_error.empty() && ++consecutive_errors >= o.max_consecutive_errors) {
+          r.stopped = true;
+          r.reason = std::to_string(consecutive_errors) +
+                     (batched ? " policy requests in a row ended episodes in an error (last: "
+                              : " episodes in a row ended in an error (last: ") +
+                     last_error + ")";
+          for (auto& slot : g.slots) {
+            if (slot->episode && slot->episode->ended()) finish(g, *slot);
+          }
+          return r;
+        }
       }
-    } else {
-      consecutive_errors = 0;
+      // Every episode of the group runs until it needs the policy; one that ends is recorded
+      // and its slot takes the next episode of the share.
+      std::vector<policy::Observation> batch;
+      for (auto& slot : g.slots) {
+        while (slot->episode) {
+          Timed(timing.advance_s, [&] { slot->episode->Advance(); });
+          if (!slot->episode->ended()) break;
+          finish(g, *slot);
+          if (!start(g, *slot)) --active;
+        }
+        if (slot->episode) {
+          Timed(timing.observation_s, [&] { batch.push_back(slot->episode->TakeObservation()); });
+          g.asked.push_back(slot.get());
+        }
+      }
+      if (!batch.empty()) {
+        ++timing.requests;
+        timing.observations += static_cast<int>(batch.size());
+        g.sent = Clock::now();
+        Timed(timing.submit_s, [&] { g.policy->Submit(std::move(batch)); });
+      }
     }
+  }
+  if (o.record_timing) {
+    fs::create_directories(o.out / "timing");
+    core::WriteJsonFile(o.out / "timing" / ("worker_" + std::to_string(::getpid()) + ".json"),
+                        timing.ToJson());
   }
   return r;
 }
@@ -268,6 +400,7 @@ namespace {
 // command line creates nothing.
 void ValidateOptions(const EvalOptions& o) {
   if (o.workers < 1) throw InputError("--workers must be at least 1");
+  if (o.batch < 1) throw InputError("--batch must be at least 1");
   if (!o.in_process_policy) {
     if (o.policy_url.empty()) throw InputError("--policy: a ws://HOST:PORT address is required");
     policy::ParseWebsocketUrl(o.policy_url, "--policy");
@@ -278,6 +411,22 @@ void ValidateOptions(const EvalOptions& o) {
   if (o.out.empty()) throw InputError("--out: a run directory is required");
   if (fs::exists(o.out) && !fs::is_directory(o.out)) {
     throw InputError("--out \"" + o.out.string() + "\": exists and is not a directory");
+  }
+}
+
+// A batch above one needs a server that says it takes one: its metadata's "max_batch".
+void CheckBatchSize(const EvalOptions& o, const policy::Map& metadata) {
+  if (o.batch == 1) return;
+  const auto it = metadata.find("max_batch");
+  const std::string flag = "--batch " + std::to_string(o.batch);
+  if (it == metadata.end() || it->second.kind() != policy::Value::Kind::kInt) {
+    throw InputError(flag + ": the policy server at " + o.policy_url +
+                     " does not advertise \"max_batch\" in its metadata, so it answers one "
+                     "observation per request; use --batch 1");
+  }
+  if (it->second.AsInt() < o.batch) {
+    throw InputError(flag + ": the policy server at " + o.policy_url + " takes at most " +
+                     std::to_string(it->second.AsInt()) + " observations per request (max_batch)");
   }
 }
 
@@ -321,7 +470,11 @@ EvalSummary RunEvaluation(const EvalOptions& o) {
   }
   // The server must answer before the run directory is touched. The probe's connection is
   // closed before any worker forks: no socket or I/O state crosses a fork.
-  if (!todo.empty() && !o.in_process_policy) Connect<policy::PolicyClient>(o)->Close();
+  if (!todo.empty() && !o.in_process_policy) {
+    const auto probe = Connect<policy::PolicyClient>(o);
+    CheckBatchSize(o, probe->metadata());
+    probe->Close();
+  }
   fs::create_directories(o.out);
   const std::set<int> done = PrepareResume(o.out);
   core::Json config = {
@@ -331,6 +484,7 @@ EvalSummary RunEvaluation(const EvalOptions& o) {
       {"policy", o.in_process_policy ? "in-process" : o.policy_url},
       {"shard", std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count)},
       {"workers", o.workers},
+      {"batch", o.batch},
       {"machine", DescribeRunHost()}};
   core::WriteJsonFile(o.out / "config.json", config);
 

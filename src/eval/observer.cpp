@@ -24,7 +24,7 @@ Observer::Observer(const task::TaskSpec& task, const core::VisualModel& visual,
                    ObservationConfig config)
     : task_(&task),
       config_(std::move(config)),
-      renderer_(std::make_unique<render::Renderer>(visual)) {
+      renderer_(std::make_shared<render::Renderer>(visual)) {
   if (config_.cues) cues_ = config_.cue_list ? *config_.cue_list : task.cues;
   for (const auto& c : cues_) {
     const cue::CueNeeds needs = c.needs();
@@ -58,6 +58,12 @@ int Observer::CueIndex(const std::string& name) const {
 }
 
 Observer::~Observer() = default;
+
+std::unique_ptr<Observer> Observer::Sibling() const {
+  auto out = std::unique_ptr<Observer>(new Observer(*this));
+  out->SetEpisode(0.0, {}, 0);
+  return out;
+}
 
 const render::Renderer& Observer::renderer() const { return *renderer_; }
 

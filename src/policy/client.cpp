@@ -111,7 +111,12 @@ struct PolicyClient::Impl {
     ioc.restart();
     while (!done) {
       if (ioc.run_one_until(deadline) == 0) {
-        if (Clock::now() >= deadline) break;
+        if (Clock::now() >= deadline) {
+          // What arrived in time counts even when the caller comes for it late (a worker
+          // collects one group's reply after stepping the other): run what is ready now.
+          ioc.poll();
+          break;
+        }
         AXB_CHECK(!ioc.stopped(), "websocket I/O ran out of work before its handler ran");
       }
     }
@@ -125,9 +130,15 @@ struct PolicyClient::Impl {
 
   // Drops the connection without a close handshake: nothing more is read from this socket.
   void Disconnect() {
+    in_flight = false;
     if (!ws) return;
     beast::error_code ignored;  // see Run()
     ws->next_layer().close(ignored);
+    if (write_pending) {  // the aborted write's handler refers to this object: let it run
+      ioc.restart();
+      ioc.run();
+      write_pending = false;
+    }
     ws.reset();
   }
 
@@ -238,40 +249,84 @@ struct PolicyClient::Impl {
     metadata = std::move(meta.AsMap());
   }
 
-  Map Infer(const Map& observation) {
+  // Deadline and start of the request in flight (Send done, Receive not yet).
+  Clock::time_point sent_at, reply_deadline;
+  double encode_s = 0;
+  size_t request_bytes = 0;
+  bool in_flight = false;
+
+  std::string NoReply() const {
+    return "no reply within " + Seconds(options.request_timeout_s) +
+           " s (connection dropped; the next request reconnects)";
+  }
+
+  // The request's write, started by Send and finished by Receive (or abandoned by Disconnect).
+  bool write_pending = false;
+  beast::error_code write_ec;
+
+  void Send(const Map& observation) {
+    AXB_CHECK(!in_flight, "PolicyClient::Send while a request is in flight");
     if (!ws) Connect();
     const Clock::time_point t0 = Clock::now();
     const std::span<const uint8_t> request = encoder.Encode(observation, "policy request");
-    const Clock::time_point t1 = Clock::now();
-    const Clock::time_point deadline = t1 + ToDuration(options.request_timeout_s);
-    const std::string no_reply = "no reply within " + Seconds(options.request_timeout_s) +
-                                 " s (connection dropped; the next request reconnects)";
-    beast::error_code ec;
-    if (!Run(deadline, ws->next_layer(), ec, [&](auto handler) {
-          ws->async_write(net::buffer(request.data(), request.size()), std::move(handler));
-        })) {
-      Disconnect();
-      throw TimeoutError(Where() + ": " + no_reply);
+    sent_at = Clock::now();
+    encode_s = SecondsBetween(t0, sent_at);
+    request_bytes = request.size();
+    reply_deadline = sent_at + ToDuration(options.request_timeout_s);
+    // The write is started, and given what the socket takes at once; the rest goes in
+    // Receive(), so a large batch does not hold the caller while the server reads it.
+    write_pending = true;
+    write_ec = {};
+    ws->async_write(net::buffer(request.data(), request.size()),
+                    [this](beast::error_code e, size_t) {
+                      write_ec = e;
+                      write_pending = false;
+                    });
+    ioc.restart();
+    ioc.poll();
+    in_flight = true;
+  }
+
+  // Runs the I/O until the request's write is done or the reply deadline passes.
+  void FinishWrite() {
+    ioc.restart();
+    while (write_pending) {
+      if (ioc.run_one_until(reply_deadline) == 0 && Clock::now() >= reply_deadline) {
+        ioc.poll();  // as in Run()
+        break;
+      }
     }
-    if (ec) {
-      const std::string what = ClosedMessage(ec);
+    if (write_pending) {
+      Disconnect();
+      throw TimeoutError(Where() + ": " + NoReply());
+    }
+    if (write_ec) {
+      const std::string what = ClosedMessage(write_ec);
       Disconnect();
       throw Error(what);
     }
-    ReadFrame(deadline, no_reply);
+  }
+
+  Map Receive() {
+    AXB_CHECK(in_flight, "PolicyClient::Receive without a request in flight");
+    in_flight = false;
+    FinishWrite();
+    ReadFrame(reply_deadline, NoReply());
     const Clock::time_point t2 = Clock::now();
     Value reply = Decode(BufferBytes(), "policy reply", Limits());
     if (!reply.is_map()) throw InputError("policy reply: expected a map, got " + reply.Describe());
     const Clock::time_point t3 = Clock::now();
-    timing = {.encode_s = SecondsBetween(t0, t1),
-              .round_trip_s = SecondsBetween(t1, t2),
+    timing = {.encode_s = encode_s,
+              .round_trip_s = SecondsBetween(sent_at, t2),
               .decode_s = SecondsBetween(t2, t3),
-              .request_bytes = request.size(),
+              .request_bytes = request_bytes,
               .reply_bytes = buffer.size()};
     return std::move(reply.AsMap());
   }
 
   void Close() {
+    if (write_pending) Disconnect();  // no close frame while a write is unfinished
+    in_flight = false;
     if (!ws) return;
     beast::error_code ec;
     // A polite close frame, bounded: a server that does not answer is dropped anyway, and
@@ -307,7 +362,13 @@ const std::string& PolicyClient::url() const { return impl_->url; }
 const ClientOptions& PolicyClient::options() const { return impl_->options; }
 const Map& PolicyClient::metadata() const { return impl_->metadata; }
 bool PolicyClient::connected() const { return impl_->ws != nullptr; }
-Map PolicyClient::Infer(const Map& observation) { return impl_->Infer(observation); }
+Map PolicyClient::Infer(const Map& observation) {
+  impl_->Send(observation);
+  return impl_->Receive();
+}
+void PolicyClient::Send(const Map& observation) { impl_->Send(observation); }
+Map PolicyClient::Receive() { return impl_->Receive(); }
+bool PolicyClient::in_flight() const { return impl_->in_flight; }
 const InferTiming& PolicyClient::last_timing() const { return impl_->timing; }
 void PolicyClient::Close() { impl_->Close(); }
 

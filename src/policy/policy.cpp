@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "axisbench/core/error.hpp"
 
@@ -51,5 +52,20 @@ void ValidateActions(const ActionChunk& chunk, std::string_view context) {
     }
   }
 }
+
+void Policy::Submit(std::vector<Observation> observations) {
+  answered_.clear();
+  for (const Observation& o : observations) {
+    BatchReply r;
+    try {
+      r.chunk = Act(o);
+    } catch (const Error& e) {
+      r.error = e.what();
+    }
+    answered_.push_back(std::move(r));
+  }
+}
+
+std::vector<BatchReply> Policy::Collect() { return std::exchange(answered_, {}); }
 
 }  // namespace axisbench::policy

@@ -312,6 +312,11 @@ const Array& Value::AsArray() const {
   return std::get<Array>(v_);
 }
 
+Array& Value::AsArray() {
+  if (kind() != Kind::kArray) Mismatch("an array", *this);
+  return std::get<Array>(v_);
+}
+
 const Map& Value::AsMap() const {
   if (kind() != Kind::kMap) Mismatch("a map", *this);
   return std::get<Map>(v_);

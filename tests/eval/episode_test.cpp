@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <memory>
+
 #include "axisbench/core/resources.hpp"
 #include "axisbench/policy/local_server.hpp"
 #include "axisbench/policy/remote_policy.hpp"
@@ -109,6 +112,83 @@ TEST_F(EpisodeTest, PolicyFaultsBecomeTheEpisodesError) {
     EXPECT_FALSE(s.success);
     EXPECT_LT(s.steps, task_.max_steps);
   }
+}
+
+TEST_F(EpisodeTest, InterleavedEpisodesEndAsEachDoesAlone) {
+  // A worker holding several episodes advances them in turn, each with its own world and
+  // observer (sharing one renderer): every episode's record must be what it is run alone, bit
+  // for bit. Scripted experts on three sampled placements, rendering on, one step of each in
+  // turn.
+  constexpr int kEpisodes = 3;
+  const auto model = std::make_shared<const sim::WorldModel>(task::MakeWorldSpec(task_));
+  const auto make_world = [&](int i) {
+    core::Rng rng = core::Rng::ForEpisode(7, static_cast<uint64_t>(i));
+    return std::make_unique<sim::World>(
+        model, task::SimPlacement(task_, task::SampleInitialPlacement(task_, rng)));
+  };
+  EpisodeOptions options;
+  options.build_observation = false;
+  std::vector<EpisodeStats> alone;
+  for (int i = 0; i < kEpisodes; ++i) {
+    const auto world = make_world(i);
+    observer_.SetEpisode(10.0 * i, {}, static_cast<uint64_t>(i));
+    ExpertPolicy expert(task_, *world, static_cast<uint64_t>(i));
+    alone.push_back(RunEpisode(*world, observer_, expert, task_, options));
+  }
+  std::vector<std::unique_ptr<sim::World>> worlds;
+  std::vector<std::unique_ptr<Observer>> observers;
+  std::vector<std::unique_ptr<ExpertPolicy>> experts;
+  std::vector<Episode> episodes;
+  for (int i = 0; i < kEpisodes; ++i) {
+    worlds.push_back(make_world(i));
+    observers.push_back(observer_.Sibling());
+    observers.back()->SetEpisode(10.0 * i, {}, static_cast<uint64_t>(i));
+    experts.push_back(std::make_unique<ExpertPolicy>(task_, *worlds.back(), static_cast<uint64_t>(i)));
+    episodes.emplace_back(*worlds.back(), *observers.back(), task_, options);
+  }
+  for (bool running = true; running;) {
+    running = false;
+    for (int i = 0; i < kEpisodes; ++i) {
+      Episode& e = episodes[i];
+      e.Advance();
+      if (e.ended()) continue;
+      running = true;
+      ASSERT_EQ(e.phase(), Episode::Phase::kNeedsQuery);
+      e.Deliver(experts[i]->Act(e.TakeObservation()), 0.0);
+    }
+  }
+  for (int i = 0; i < kEpisodes; ++i) {
+    const EpisodeStats& s = episodes[i].stats();
+    EXPECT_TRUE(alone[i].success) << i;
+    EXPECT_EQ(s.success, alone[i].success) << i;
+    EXPECT_EQ(s.steps, alone[i].steps) << i;
+    EXPECT_EQ(s.success_step, alone[i].success_step) << i;
+    EXPECT_EQ(s.queries, alone[i].queries) << i;
+    EXPECT_EQ(s.actions_hash, alone[i].actions_hash) << i;
+  }
+  // Different placements, different actions: the hash tells episodes apart.
+  EXPECT_NE(alone[0].actions_hash, alone[1].actions_hash);
+}
+
+TEST_F(EpisodeTest, AnEpisodeEndsWithTheErrorOfAFailedOrNonFiniteAnswer) {
+  EpisodeOptions options;
+  options.render = false;
+  Episode failed(world_, observer_, task_, options);
+  failed.Advance();
+  ASSERT_EQ(failed.phase(), Episode::Phase::kNeedsQuery);
+  failed.Fail("policy server at ws://x: no reply within 2 s");
+  EXPECT_TRUE(failed.ended());
+  EXPECT_EQ(failed.stats().error, "policy server at ws://x: no reply within 2 s");
+  EXPECT_EQ(failed.stats().queries, 0);
+
+  Episode nan(world_, observer_, task_, options);
+  nan.Advance();
+  policy::ActionChunk chunk;
+  chunk.actions.push_back({0, 0, std::nan(""), 0, 0, 0, 0});
+  nan.Deliver(chunk, 1.0);
+  EXPECT_TRUE(nan.ended());
+  EXPECT_EQ(nan.stats().error, "policy reply: NaN in actions[0][2]");
+  EXPECT_EQ(nan.stats().steps, 0);
 }
 
 }  // namespace

@@ -17,7 +17,7 @@ import pytest
 torch = pytest.importorskip("torch", reason="python3-torch is not installed")
 
 from axisbench import bc_model  # noqa: E402
-from conftest import BINARY, ROOT, SCRIPTS  # noqa: E402
+from conftest import BINARY, ROOT, SCRIPTS, policy_server  # noqa: E402
 
 PY = "/usr/bin/python3"
 TASK = ROOT / "tasks" / "pick_up_bowl.json"
@@ -128,6 +128,55 @@ def test_observation_preprocessing_matches_training(trained):
         assert np.array_equal(got[0], want[0])
     np.testing.assert_allclose(state[0], probe["state"][0], atol=1e-6)  # float32 on the wire
     assert predictor.infer(message).shape == (2, bc_model.ACTION_DIM)
+
+
+def test_a_batch_is_answered_as_each_observation_alone(trained):
+    """The served BC policy answers a batched request with one forward pass (issue 22): each
+    entry's answer is that observation's alone within ACTION_TOLERANCE (oneDNN sums a batch in
+    another order); with one pass per entry (--batch-invariant), bit for bit."""
+    import h5py
+    demos, ckpt = trained
+    predictor = bc_model.Predictor(ckpt)
+    with h5py.File(demos, "r") as f:
+        obs = f["data/demo_0/obs"]
+        messages = [{
+            "observation/image": obs["agentview_rgb"][t],
+            "observation/wrist_image": obs["eye_in_hand_rgb"][t],
+            "observation/image_axis_cue": obs["agentview_axis_cue"][t],
+            "observation/wrist_image_axis_cue": obs["eye_in_hand_axis_cue"][t],
+            "observation/state": np.concatenate([obs["ee_pos"][t], obs["ee_ori"][t],
+                                                 obs["gripper_states"][t]]).astype(np.float32),
+        } for t in range(0, 24, 3)]
+    batched = predictor.infer_batch(messages)
+    alone = np.stack([predictor.infer(m) for m in messages])
+    assert batched.shape == (8, 2, bc_model.ACTION_DIM)
+    assert len({a.tobytes() for a in alone}) == 8  # eight different answers
+    ACTION_TOLERANCE = 1e-6  # m, rad or gripper units: float32 rounding, no more
+    assert np.max(np.abs(batched - alone)) <= ACTION_TOLERANCE
+    assert np.array_equal(predictor.infer_batch(messages, one_pass=False), alone)
+
+
+def test_batched_evaluation_of_the_served_policy_ends_every_episode_as_unbatched(trained, tmp_path):
+    """Through the real server and harness: with --batch-invariant, --batch 2 (two groups of
+    two episodes per worker) gives every episode's record of --batch 1, bit for bit."""
+    _, ckpt = trained
+    sweep = tmp_path / "sweep.json"
+    sweep.write_text(json.dumps({
+        "name": "bc_batch", "grid": {"object": "bowl", "center": [0.5, 0.0],
+                                     "extent": [0.2, 0.3], "nx": 2, "ny": 3},
+        "max_steps": MAX_STEPS, "replan_steps": 1, "observation": {"cameras": False}}))
+    runs = {}
+    with policy_server("--policy", "bc", "--checkpoint", str(ckpt), "--max-batch", "2",
+                       "--batch-invariant") as url:
+        for k in ("1", "2"):
+            out = tmp_path / f"k{k}"
+            run([BINARY, "eval", "--task", TASK, "--sweep", sweep, "--policy", url, "--out", out,
+                 "--quiet", "--batch", k], timeout=EVAL_TIMEOUT_S)
+            recs = [json.loads(l) for l in (out / "episodes.jsonl").read_text().splitlines()]
+            runs[k] = {r["index"]: (r["steps"], r["actions_hash"], r["error"]) for r in recs}
+    assert len(runs["1"]) == 6 and all(e is None for _, _, e in runs["1"].values())
+    assert len({h for _, h, _ in runs["1"].values()}) == 6
+    assert runs["2"] == runs["1"]
 
 
 def test_axis_angle_sign_flip_gives_the_same_state():

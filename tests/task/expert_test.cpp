@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "expert_episode.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "expert_episode.hpp"
+
 #include "axisbench/sim/motion.hpp"
 #include "axisbench/task/predicates.hpp"
 #include "task_fixture.hpp"

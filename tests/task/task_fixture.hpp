@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "expert_episode.hpp"
 #include "axisbench/core/rng.hpp"
 #include "axisbench/sim/world.hpp"
 #include "axisbench/task/expert.hpp"

@@ -32,6 +32,32 @@ struct ClosedLoopBenchRow {
 // against the null policy.
 std::vector<ClosedLoopBenchRow> BenchClosedLoop(const ClosedLoopBenchOptions& options = {});
 
+// Batched queries: episodes per minute by batch size (EvalOptions::batch) and worker count,
+// against a simulated server that takes `latency_ms` per request whatever its batch
+// (scripts/serve_policy.py --policy zero --latency-ms), against the BC server of `checkpoint`
+// when given, and against the in-process null policy (the harness's own ceiling, batch 1).
+struct BatchBenchOptions {
+  std::string task = "tasks/pick_up_bowl.json";
+  std::vector<int> batches = {1, 2, 4, 8, 16};
+  std::vector<int> workers = {1, 2};
+  double latency_ms = 50.0;  // 0: no simulated-server rows
+  std::string checkpoint;    // a BC checkpoint: rows against that server too
+  bool null_policy = true;
+  int episodes = 128;  // per row
+  int max_steps = 30;  // control steps per episode (the zero policy never succeeds early)
+};
+
+struct BatchBenchRow {
+  std::string server;  // "simulated_<L>ms", "bc" or "null_in_process"
+  int workers = 0, batch = 0, episodes = 0, steps = 0;
+  double wall_s = 0, episodes_per_min = 0, control_steps_per_s = 0;
+  // The workers' time, summed, in seconds: stepping (physics, rendering, cues), building
+  // observations, encoding and sending requests, waiting for and decoding replies.
+  double advance_s = 0, observation_s = 0, submit_s = 0, collect_s = 0;
+};
+
+std::vector<BatchBenchRow> BenchBatch(const BatchBenchOptions& options = {});
+
 // control_steps_per_s with `workers` over that with one worker, for `policy`; 0 if either row
 // is missing.
 double Speedup(const std::vector<ClosedLoopBenchRow>& rows, const std::string& policy, int workers);

@@ -1,6 +1,9 @@
 #pragma once
 // One closed-loop episode: observe, ask the policy, execute its actions through the world's
-// action interface, check success; and the in-process expert policy.
+// action interface, check success. An Episode is that loop as a value a worker advances step by
+// step, so one worker can hold several at once and ask a policy for all of them in one batch;
+// RunEpisode drives one to its end with one policy call per query. And the in-process expert
+// policy.
 
 #include <functional>
 #include <memory>
@@ -31,11 +34,52 @@ struct EpisodeStats {
   int queries = 0;        // policy calls
   std::vector<double> latency_ms;  // per policy call, wall clock
   double wall_s = 0.0;
+  uint64_t actions_hash = 0;  // FNV-1a of the executed actions' float64 bytes, in order
 };
 
 // Called before each executed action with the world as the policy saw it and the frame.
 using StepCallback =
     std::function<void(const sim::World& world, const Frame& frame, const sim::Action& action)>;
+
+// One episode in progress. Advance() executes queued actions, one control step each, until the
+// episode needs the policy (kNeedsQuery: observation() is what to send) or has ended; Deliver()
+// or Fail() then answers the query. The sequence of states, and so the outcome, depends on the
+// world, the observer's episode settings and the answers only: not on when they arrive or
+// what else the caller does in between (other episodes need their own world and observer).
+class Episode {
+ public:
+  enum class Phase { kNeedsQuery, kHasActions, kEnded };
+
+  // From the world's current state (the caller placed it and called observer.SetEpisode; both
+  // must outlive the episode). `on_step` runs before each executed action.
+  Episode(sim::World& world, Observer& observer, const task::TaskSpec& task,
+          const EpisodeOptions& options = {}, StepCallback on_step = {});
+  ~Episode();
+  Episode(Episode&&) noexcept;
+  Episode& operator=(Episode&&) noexcept;
+
+  // Runs until the episode needs a query or ends (a no-op in either of those phases).
+  void Advance();
+  Phase phase() const { return phase_; }
+  bool ended() const { return phase_ == Phase::kEnded; }
+
+  // In kNeedsQuery: the observation for the policy (empty when the options build none).
+  policy::Observation TakeObservation();
+  // In kNeedsQuery: the policy's answer, taken `latency_ms` from asking; its actions are
+  // checked here (non-finite ones end the episode with the error, as Fail does).
+  void Deliver(const policy::ActionChunk& chunk, double latency_ms);
+  // In kNeedsQuery: the query failed; the episode ends with `error`.
+  void Fail(std::string error);
+
+  const EpisodeStats& stats() const { return stats_; }
+
+ private:
+  void End();
+  struct State;
+  std::unique_ptr<State> s_;
+  Phase phase_ = Phase::kHasActions;
+  EpisodeStats stats_;
+};
 
 // Runs one episode from the world's current state (the caller resets and places it, and calls
 // observer.SetEpisode). A policy failure (server error, timeout, malformed or non-finite

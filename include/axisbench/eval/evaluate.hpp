@@ -22,6 +22,11 @@ struct EvalOptions {
   std::filesystem::path task, sweep, out;
   std::string policy_url;  // ws://HOST:PORT
   int workers = 1;         // processes, each with its own world, EGL context and connection
+  // Observations per policy request. Above 1, each worker holds 2 x batch episodes in two
+  // groups, each group's queries sent as one {"batch": [...]} request on its own connection,
+  // so one group steps while the other's request is at the server; the server must advertise
+  // "max_batch" >= batch. Outcomes do not depend on it.
+  int batch = 1;
   Shard shard;
   int limit = -1;  // run at most this many of the missing episodes (-1: all)
   double connect_timeout_s = 30.0;
@@ -34,6 +39,8 @@ struct EvalOptions {
   // Cues sent (names among the sweep's cues, the task's and the built-in presets); nullopt:
   // the sweep's list if it has one, else the task's.
   std::optional<std::vector<std::string>> cues;
+  // Each worker writes where its time went to DIR/timing/worker_<pid>.json (benchmarks).
+  bool record_timing = false;
   // When set, each worker makes its policy with this (in its own process) instead of
   // connecting to policy_url, which is then not used: benchmarks of the harness alone.
   std::function<std::unique_ptr<policy::Policy>()> in_process_policy;

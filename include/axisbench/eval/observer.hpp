@@ -70,6 +70,11 @@ class Observer {
            ObservationConfig config = {});
   ~Observer();
 
+  // Another observer of the same task and configuration, with episode state of its own, that
+  // renders with this one's renderer (one set of GL buffers per process): a worker holding
+  // several episodes at once gives each its own. Either may be destroyed first.
+  std::unique_ptr<Observer> Sibling() const;
+
   // Per episode: the front camera's azimuth offset from the task's (degrees) and the
   // calibration error the cues are computed with (directions seeded by `seed`). Clears the
   // TCP history the trace cues read.
@@ -95,13 +100,16 @@ class Observer {
   const render::Renderer& renderer() const;  // what it renders with (its EGL device, triangles)
 
  private:
+  Observer(const Observer&) = default;  // Sibling() only: a copy shares the renderer
+  Observer& operator=(const Observer&) = delete;
+
   const task::TaskSpec* task_;
   ObservationConfig config_;
   std::vector<cue::CueSpec> cues_;
   bool need_depth_ = false;
   int history_length_ = 1;
   std::vector<Eigen::Vector3d> tcp_history_;
-  std::unique_ptr<render::Renderer> renderer_;
+  std::shared_ptr<render::Renderer> renderer_;
   double azimuth_offset_deg_ = 0.0;
   cue::Perturbation perturbation_;
   uint64_t perturbation_seed_ = 0;

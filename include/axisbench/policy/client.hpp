@@ -1,8 +1,8 @@
 #pragma once
 // Websocket client of an openpi-compatible policy server (DESIGN.md, "Wire protocol").
 //
-// One connection, one request at a time: Infer() sends the observation as one binary frame
-// and waits for one reply frame. After the handshake the server sends one metadata frame.
+// One connection, one request at a time: Infer() (or Send() then Receive()) sends the
+// observation as one binary frame and waits for one reply frame. After the handshake the server sends one metadata frame.
 // A text frame from the server is an error message (openpi sends the traceback, then closes).
 //
 // Timeouts and stale replies: when a request times out, the client closes the socket at once
@@ -86,6 +86,15 @@ class PolicyClient {
   //  - InputError "policy reply: ..." for a reply that does not decode or is not a map,
   //  - InputError "policy request: <key>: ..." for an invalid ndarray in `observation`.
   Map Infer(const Map& observation);
+
+  // Infer() in two halves, so a caller can work while the server computes: Send() encodes and
+  // writes the request (throwing what Infer throws for the connection and the write), Receive()
+  // waits for its reply until request_timeout_s after the send (throwing what Infer throws for
+  // the reply). At most one request is in flight per client; a second Send() before Receive()
+  // is a programming error.
+  void Send(const Map& observation);
+  Map Receive();
+  bool in_flight() const;
 
   // Time split of the last successful Infer().
   const InferTiming& last_timing() const;

@@ -2,6 +2,7 @@
 // The policy interface the episode runner talks to, and the action chunk it gets back.
 
 #include <array>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -38,6 +39,13 @@ ActionChunk ParseActionChunk(Map reply, std::string_view context = "policy reply
 // records it as the episode's error.
 void ValidateActions(const ActionChunk& chunk, std::string_view context = "policy reply");
 
+// One observation's answer within a batch: its chunk, or why it has none (the chunk is then
+// empty). Non-finite actions are returned as they are (see ValidateActions).
+struct BatchReply {
+  ActionChunk chunk;
+  std::string error;
+};
+
 // A policy: in-process, or a server reached over the network (RemotePolicy).
 class Policy {
  public:
@@ -52,6 +60,17 @@ class Policy {
 
   // What the policy says about itself (for a server: the metadata frame it sent).
   virtual const Map& metadata() const = 0;
+
+  // Several observations answered together, in two halves so that the caller can work while
+  // they are at the server: Submit() hands them over and does not throw; Collect() returns one
+  // reply per submitted observation, in order, each failure (the whole request's, or one
+  // entry's) as that entry's error. One batch at a time: Submit, Collect, Submit, ...
+  // The default answers each entry with Act() inside Submit.
+  virtual void Submit(std::vector<Observation> observations);
+  virtual std::vector<BatchReply> Collect();
+
+ private:
+  std::vector<BatchReply> answered_;  // the default Submit's replies, until Collect
 };
 
 }  // namespace axisbench::policy

@@ -94,6 +94,7 @@ class Value {
   Kind kind() const { return static_cast<Kind>(v_.index()); }
   bool is_nil() const { return kind() == Kind::kNil; }
   bool is_map() const { return kind() == Kind::kMap; }
+  bool is_array() const { return kind() == Kind::kArray; }
   bool is_ndarray() const { return kind() == Kind::kNdArray; }
 
   // Typed access. Each throws InputError "expected <kind>, got <Describe()>" on a mismatch.
@@ -103,6 +104,7 @@ class Value {
   const std::string& AsString() const;
   const Bytes& AsBytes() const;
   const Array& AsArray() const;
+  Array& AsArray();
   const Map& AsMap() const;
   Map& AsMap();
   const NdArray& AsNdArray() const;

@@ -123,24 +123,4 @@ class Expert {
   std::vector<std::string> log_;
 };
 
-struct ExpertEpisodeOptions {
-  bool stop_at_success = true;  // end at the first step the SuccessTracker reports success
-  int steps_after_done = 10;    // steps run after the expert is done (objects settle)
-  bool record_states = true;    // fill ExpertEpisode::states
-};
-
-struct ExpertEpisode {
-  std::vector<sim::Action> actions;         // one per control step
-  std::vector<std::vector<double>> states;  // states[t] = World::GetState() before actions[t]
-  bool success = false;
-  int success_step = -1;  // index of the step after which success was first reported
-  bool expert_failed = false;
-  std::vector<std::string> log;  // the expert's phase log
-};
-
-// Runs the expert on `world` from its current state until success (with stop_at_success),
-// steps_after_done steps after the expert is done, or task.max_steps steps.
-ExpertEpisode RunExpertEpisode(const TaskSpec& task, sim::World& world, uint64_t seed,
-                               const ExpertEpisodeOptions& options = {});
-
 }  // namespace axisbench::task

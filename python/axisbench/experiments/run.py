@@ -103,8 +103,9 @@ class Stage:
 
 
 class Runner:
-    def __init__(self, study, cache, binary, workers):
+    def __init__(self, study, cache, binary, workers, batch=8):
         self.study, self.cache, self.binary, self.workers = study, cache, binary, workers
+        self.batch = batch
         self.harness = study_mod.tree_digest(HARNESS_SOURCES)
         self.train_digest = study_mod.key(*[study_mod.file_digest(p) for p in TRAIN_SCRIPTS])
         self.server_digest = study_mod.key(*[study_mod.file_digest(p) for p in SERVER_SCRIPTS])
@@ -201,8 +202,13 @@ class Runner:
             server_args = m["server"]
         else:
             cues = next(v for v in self.study["variants"] if v["name"] == m["variant"])["cues"]
+            # One pass per entry: a batch answers as each observation alone, so an outcome does
+            # not depend on --batch (and it is not in the stage's key).
             server_args = ["--policy", "bc", "--checkpoint",
-                           str(self.models[(m["variant"], m["seed"])].dir / "model.pt")]
+                           str(self.models[(m["variant"], m["seed"])].dir / "model.pt"),
+                           "--batch-invariant"]
+        if self.batch > 1:
+            server_args = server_args + ["--max-batch", str(self.batch)]
         serve_log, stats = stage.dir / "serve.log", stage.dir / "serve.json"
         serve_log.unlink(missing_ok=True)
         try:
@@ -212,7 +218,7 @@ class Runner:
         with server:
             run_logged([self.binary, "eval", "--task", m["task"], "--sweep", sweep_file,
                         "--policy", server.url, "--out", stage.dir / "run",
-                        "--workers", self.workers, "--quiet"] +
+                        "--workers", self.workers, "--batch", self.batch, "--quiet"] +
                        (["--cues", ",".join(cues)] if cues else []), stage.dir / "log.txt")
         return {"serve": summarize.serve_facts(json.loads(stats.read_text()))}
 
@@ -264,6 +270,9 @@ def main(argv=None):
     p.add_argument("--binary", default=os.environ.get("AXISBENCH_BINARY",
                                                       str(ROOT / "build/src/app/axisbench")))
     p.add_argument("--workers", type=int, default=2, help="at most this many worker processes")
+    p.add_argument("--batch", type=int, default=8,
+                   help="observations per policy request in evaluations (axisbench eval --batch; "
+                        "outcomes do not depend on it)")
     p.add_argument("--dry-run", action="store_true", help="list the stages and what is cached")
     p.add_argument("--tasks", default=None, metavar="T[,T...]",
                    help="only these of the study's tasks (a study run in parts; the summary "
@@ -297,7 +306,9 @@ def main(argv=None):
         return 0
     cache = args.cache.resolve()
     t0 = time.monotonic()
-    runner = Runner(st, cache, str(pathlib.Path(args.binary).resolve()), args.workers)
+    if args.batch < 1:
+        p.error("--batch must be at least 1")
+    runner = Runner(st, cache, str(pathlib.Path(args.binary).resolve()), args.workers, args.batch)
     try:
         runner.execute(dry_run=args.dry_run)
     except StageError as e:

@@ -1,0 +1,111 @@
+#!/usr/bin/python3
+"""Batched queries (issue 22): `axisbench eval --batch K` against the reference server's
+`--max-batch`. An episode's record does not depend on K, the worker count or the shard; a bad
+entry of a batched reply fails its episode alone; a stall fails its request's episodes; a
+server that does not take batches is refused before anything starts."""
+
+import json
+import pathlib
+import subprocess
+
+import pytest
+from conftest import BINARY, ROOT, policy_server as server  # noqa: E402
+
+TASK = str(ROOT / "tasks/pick_up_bowl.json")
+RUN_TIMEOUT_S = 300
+# Twelve bowl positions in the oracle's reach, one camera angle: every episode succeeds.
+SWEEP = {"name": "batch_test",
+         "grid": {"object": "bowl", "center": [0.5, 0.0], "extent": [0.3, 0.4], "nx": 3, "ny": 4},
+         "max_steps": 60, "replan_steps": 1, "observation": {"privileged": True}}
+ORACLE = ("--policy", "oracle", "--target", "bowl")
+
+pytestmark = pytest.mark.skipif(not pathlib.Path(BINARY).exists(), reason="axisbench is not built")
+
+
+@pytest.fixture(scope="module")
+def sweep(tmp_path_factory):
+    path = tmp_path_factory.mktemp("sweep") / "sweep.json"
+    path.write_text(json.dumps(SWEEP))
+    return str(path)
+
+
+def run_eval(sweep, out, url, *extra):
+    p = subprocess.run([BINARY, "eval", "--task", TASK, "--sweep", sweep, "--policy", url,
+                        "--out", str(out), "--quiet", *extra],
+                       capture_output=True, text=True, timeout=RUN_TIMEOUT_S)
+    return p.returncode, p.stderr.splitlines()
+
+
+def records(out):
+    """{index: (success, steps, actions_hash, error)} of a run directory."""
+    recs = [json.loads(l) for l in (out / "episodes.jsonl").read_text().splitlines() if l]
+    return {r["index"]: (r["success"], r["steps"], r["actions_hash"], r["error"]) for r in recs}
+
+
+def test_outcomes_do_not_depend_on_batch_workers_or_shard(tmp_path, sweep):
+    runs = {}
+    with server(*ORACLE, "--max-batch", "16") as url:
+        for k, workers in [("1", "1"), ("4", "2"), ("16", "1")]:
+            out = tmp_path / f"k{k}_w{workers}"
+            code, err = run_eval(sweep, out, url, "--batch", k, "--workers", workers)
+            assert code == 0, err
+            runs[(k, workers)] = records(out)
+        sharded = {}
+        for shard in ("0/2", "1/2"):
+            out = tmp_path / f"shard{shard[0]}"
+            code, err = run_eval(sweep, out, url, "--batch", "4", "--shard", shard)
+            assert code == 0, err
+            sharded.update(records(out))
+        runs[("4", "shards")] = sharded
+    reference = runs[("1", "1")]
+    assert len(reference) == 12
+    assert all(success and error is None for success, _, _, error in reference.values()), reference
+    assert len({h for _, _, h, _ in reference.values()}) == 12  # the hash tells episodes apart
+    for key, recs in runs.items():
+        assert recs == reference, key
+    config = json.loads((tmp_path / "k4_w2" / "config.json").read_text())
+    assert config["batch"] == 4
+
+
+def test_a_server_without_max_batch_is_refused_before_anything_starts(tmp_path, sweep):
+    out = tmp_path / "run"
+    with server("--policy", "zero") as url:
+        code, err = run_eval(sweep, out, url, "--batch", "4")
+    assert code == 2, err
+    assert err[-1] == (f"axisbench: error: --batch 4: the policy server at {url} does not "
+                       "advertise \"max_batch\" in its metadata, so it answers one observation per "
+                       "request; use --batch 1"), err
+    assert not out.exists()
+    with server("--policy", "zero", "--max-batch", "2") as url:
+        code, err = run_eval(sweep, out, url, "--batch", "4")
+    assert code == 2, err
+    assert err[-1].endswith("takes at most 2 observations per request (max_batch)"), err
+    assert not out.exists()
+
+
+# Each fault hits the first request the server receives, a full batch of K = 4 (the first
+# group's episodes 0, 2, 4, 6 of worker 0's share are not known from outside: the counts are).
+@pytest.mark.parametrize("fault,errors,message", [
+    ("batch-short", 4, "policy reply: \"batch\" has 3 replies for 4 observations"),
+    ("entry-nan", 1, "policy reply: NaN in actions[0][0]"),
+    ("entry-missing", 1, "policy reply: batch[1]: no \"actions\" in the reply"),
+    ("hang", 4, "no reply within 2 s"),
+])
+def test_a_bad_batched_reply_fails_exactly_its_episodes(tmp_path, sweep, fault, errors, message):
+    out = tmp_path / "run"
+    with server(*ORACLE, "--max-batch", "4", "--fault", fault, "--fault-count", "1",
+                "--fault-entry", "1") as url:
+        code, err = run_eval(sweep, out, url, "--batch", "4", "--request-timeout", "2")
+        assert code == 0, err  # one failed request is not three in a row: the worker goes on
+        recs = records(out)
+        assert len(recs) == 12
+        failed = {i: r[3] for i, r in recs.items() if r[3] is not None}
+        assert len(failed) == errors, failed
+        assert all(message in e for e in failed.values()), failed
+        assert all(r[0] for i, r in recs.items() if i not in failed), recs
+        # The rerun finishes them, and they end as they would have.
+        code, err = run_eval(sweep, out, url, "--batch", "4")
+        assert code == 0, err
+    rerun = records(out)
+    assert all(rerun[i][0] and rerun[i][3] is None for i in failed), rerun
+
