@@ -59,13 +59,18 @@ void RegisterReport(CLI::App& app) {
   auto dirs = std::make_shared<std::vector<std::string>>();
   auto out = std::make_shared<std::string>();
   auto compare = std::make_shared<std::string>();
+  auto pool = std::make_shared<bool>(false);
+  auto label = std::make_shared<std::string>();
   cmd->add_option("dirs", *dirs, "run directories")->required();
-  cmd->add_option("--out", *out, "output directory (default: the first run directory)");
+  auto* out_opt = cmd->add_option("--out", *out, "output directory (default: the first run directory)");
+  cmd->add_flag("--pool", *pool, "pool runs of one sweep (e.g. one per seed) into --out, not shards")
+      ->needs(out_opt);
+  cmd->add_option("--label", *label, "with --pool: the policy name the pooled report shows");
   cmd->add_option("--compare", *compare, "a run B: write B - A difference heatmaps");
   cmd->callback([=] {
     std::vector<std::filesystem::path> paths(dirs->begin(), dirs->end());
     const std::filesystem::path dest = out->empty() ? paths.front() : std::filesystem::path(*out);
-    const auto report = eval::WriteReport(paths, dest);
+    const auto report = *pool ? eval::WritePooledReport(paths, dest, *label) : eval::WriteReport(paths, dest);
     const auto& all = report["overall"];
     std::printf("report: %d episodes, success %.1f%% [%.1f, %.1f], %d errors -> %s\n",
                 all["episodes"].get<int>(), 100 * all["success_rate"].get<double>(),

@@ -19,14 +19,36 @@ namespace {
 namespace fs = std::filesystem;
 using core::Json;
 
+// Successes of the error-free episodes, and the errors apart.
 struct Tally {
-  int n = 0, k = 0;
-  void Add(bool success) {
+  int n = 0, k = 0, errors = 0;
+  void Add(const Json& episode) {
+    if (!episode["error"].is_null()) {
+      ++errors;
+      return;
+    }
     ++n;
-    k += success;
+    k += episode["success"].get<bool>();
   }
-  Json ToJson() const { return RateJson(k, n); }
+  Json ToJson() const {
+    Json j = RateJson(k, n);
+    j["errors"] = errors;
+    return j;
+  }
 };
+
+// The report's splits by where the object stood, in the order report.json lists them.
+enum Split { kInDistribution, kNovel, kNovelInterior, kNovelExterior, kOverall, kSplits };
+constexpr const char* kSplitNames[kSplits] = {"in_distribution", "novel", "novel_interior",
+                                              "novel_exterior", "overall"};
+
+bool InBox(const RegionBox& box, const Json& xy) {
+  for (int i = 0; i < 2; ++i) {
+    const double v = xy[i].get<double>();
+    if (v < box.min[i] || v > box.max[i]) return false;
+  }
+  return true;
+}
 
 std::string AzimuthName(double a) {
   char buf[32];
@@ -57,8 +79,9 @@ Json RateJson(int k, int n) {
           {"wilson95", {lo, hi}}};
 }
 
-Json BuildReport(const std::vector<Json>& episodes, const Json& config) {
-  Tally all, inside, novel;
+Json BuildReport(const std::vector<Json>& episodes, const Json& config,
+                 const std::optional<RegionBox>& box) {
+  Tally splits[kSplits];
   std::map<double, Tally> per_azimuth;
   std::map<int, Tally> per_level;
   std::map<int, Json> level_values;
@@ -66,25 +89,27 @@ Json BuildReport(const std::vector<Json>& episodes, const Json& config) {
   std::map<std::pair<int, int>, Json> cell_xy;
   std::map<std::pair<int, int>, bool> cell_inside;
   std::vector<double> wall, latency, steps;
-  int errors = 0;
   Json error_examples = Json::array();
   for (const auto& e : episodes) {
+    splits[kOverall].Add(e);
+    if (e["in_distribution"].get<bool>()) {
+      splits[kInDistribution].Add(e);
+    } else {
+      splits[kNovel].Add(e);
+      if (box) splits[InBox(*box, e["xy"]) ? kNovelInterior : kNovelExterior].Add(e);
+    }
+    per_azimuth[e["azimuth_offset_deg"].get<double>()].Add(e);
+    const int level = e["perturbation_level"].get<int>();
+    per_level[level].Add(e);
+    level_values[level] = e["perturbation"];
+    const std::pair<int, int> cell{e["cell"][0].get<int>(), e["cell"][1].get<int>()};
+    per_cell[cell].Add(e);
+    cell_xy[cell] = e["xy"];
+    cell_inside[cell] = e["in_distribution"].get<bool>();
     if (!e["error"].is_null()) {
-      ++errors;
       if (error_examples.size() < 5) error_examples.push_back({{"index", e["index"]}, {"error", e["error"]}});
       continue;
     }
-    const bool ok = e["success"].get<bool>();
-    all.Add(ok);
-    (e["in_distribution"].get<bool>() ? inside : novel).Add(ok);
-    per_azimuth[e["azimuth_offset_deg"].get<double>()].Add(ok);
-    const int level = e["perturbation_level"].get<int>();
-    per_level[level].Add(ok);
-    level_values[level] = e["perturbation"];
-    const std::pair<int, int> cell{e["cell"][0].get<int>(), e["cell"][1].get<int>()};
-    per_cell[cell].Add(ok);
-    cell_xy[cell] = e["xy"];
-    cell_inside[cell] = e["in_distribution"].get<bool>();
     wall.push_back(e["wall_s"].get<double>());
     latency.push_back(e["latency_ms"]["p50"].get<double>());
     steps.push_back(e["steps"].get<double>());
@@ -108,23 +133,25 @@ Json BuildReport(const std::vector<Json>& episodes, const Json& config) {
   }
   double wall_total = 0;
   for (double w : wall) wall_total += w;
-  Json overall = all.ToJson();
-  overall["errors"] = errors;
-  return {{"config", config},
-          {"overall", overall},
-          {"errors", {{"count", errors}, {"examples", error_examples}}},
-          {"per_azimuth", az},
-          {"per_perturbation", levels},
-          {"per_cell", cells},
-          {"in_distribution", inside.ToJson()},
-          {"novel", novel.ToJson()},
-          {"timings",
+  Json report = {
+      {"config", config},
+      {"errors", {{"count", splits[kOverall].errors}, {"examples", error_examples}}},
+      {"per_azimuth", az},
+      {"per_perturbation", levels},
+      {"per_cell", cells},
+      {"region_box", box ? Json{{"object", box->object},
+                                {"min", {box->min.x(), box->min.y()}},
+                                {"max", {box->max.x(), box->max.y()}}}
+                         : Json(nullptr)},
+      {"timings",
            {{"episode_wall_s_total", wall_total},
             {"episode_wall_s_mean", wall.empty() ? 0.0 : wall_total / wall.size()},
             {"steps_mean", steps.empty() ? 0.0 : std::accumulate(steps.begin(), steps.end(), 0.0) / steps.size()},
             {"policy_latency_ms_p50", Quantile(latency, 0.5)},
             {"policy_latency_ms_p95", Quantile(latency, 0.95)},
             {"policy_latency_ms_p99", Quantile(latency, 0.99)}}}};
+  for (int s = 0; s < kSplits; ++s) report[kSplitNames[s]] = splits[s].ToJson();
+  return report;
 }
 
 namespace {
@@ -174,7 +201,7 @@ std::vector<io::HeatmapCell> Cells(const SweepSpec& sweep, const std::vector<Jso
   std::map<std::pair<int, int>, Tally> t;
   for (const auto& e : episodes) {
     if (!e["error"].is_null() || e["azimuth_offset_deg"].get<double>() != azimuth) continue;
-    t[{e["cell"][0].get<int>(), e["cell"][1].get<int>()}].Add(e["success"].get<bool>());
+    t[{e["cell"][0].get<int>(), e["cell"][1].get<int>()}].Add(e);
   }
   std::vector<io::HeatmapCell> cells;
   if (tallies) *tallies = t;
@@ -208,7 +235,29 @@ std::vector<io::HeatmapRegion> Regions(const task::TaskSpec& task, const std::st
 
 Json ReadConfig(const fs::path& dir) { return core::ReadJsonFile(dir / "config.json"); }
 
+void WriteEpisodes(const fs::path& file, const std::vector<Json>& episodes) {
+  std::ofstream f(file, std::ios::trunc);
+  for (const auto& e : episodes) f << e.dump() << "\n";
+}
+
+// The region box the sweep's novel positions are split by: its grid object's, if any.
+std::optional<RegionBox> SweepRegionBox(const task::TaskSpec& task, const SweepSpec& sweep) {
+  if (!sweep.grid) return std::nullopt;
+  return TrainingRegionBox(task, sweep.grid->object);
+}
+
 }  // namespace
+
+std::optional<RegionBox> TrainingRegionBox(const task::TaskSpec& task, const std::string& object) {
+  const auto regions = Regions(task, object);
+  if (regions.empty()) return std::nullopt;
+  RegionBox box{object, regions.front().min, regions.front().max};
+  for (const auto& r : regions) {
+    box.min = box.min.cwiseMin(r.min);
+    box.max = box.max.cwiseMax(r.max);
+  }
+  return box;
+}
 
 Json WriteReport(const std::vector<fs::path>& dirs, const fs::path& out,
                  const task::TaskSpec* task) {
@@ -223,11 +272,8 @@ Json WriteReport(const std::vector<fs::path>& dirs, const fs::path& out,
   const Merged merged = MergeEpisodes(dirs);
   const std::vector<Json>& episodes = merged.episodes;
   fs::create_directories(out);
-  if (dirs.size() > 1 || dirs.front() != out) {
-    std::ofstream f(out / "episodes.jsonl", std::ios::trunc);
-    for (const auto& e : episodes) f << e.dump() << "\n";
-  }
-  Json report = BuildReport(episodes, config);
+  if (dirs.size() > 1 || dirs.front() != out) WriteEpisodes(out / "episodes.jsonl", episodes);
+  Json report = BuildReport(episodes, config, SweepRegionBox(*task, sweep));
   report["expected_episodes"] = EpisodeCount(sweep);
   if (fs::exists(dirs.front() / "policy_metadata.json")) {
     report["policy_metadata"] = core::ReadJsonFile(dirs.front() / "policy_metadata.json");
@@ -253,6 +299,36 @@ Json WriteReport(const std::vector<fs::path>& dirs, const fs::path& out,
   }
   WriteReportPage(report, heatmaps, FailureVideos(merged, out), out / "report.html");
   return report;
+}
+
+Json WritePooledReport(const std::vector<fs::path>& runs, const fs::path& out,
+                       const std::string& policy_label) {
+  if (runs.empty()) throw InputError("report --pool: no run directories given");
+  Json config = ReadConfig(runs.front());
+  const SweepSpec sweep = ParseSweep(config["sweep"], (runs.front() / "config.json").string());
+  const int per_run = EpisodeCount(sweep);
+  std::vector<Json> episodes;
+  for (size_t r = 0; r < runs.size(); ++r) {
+    std::error_code ec;  // `out` need not exist yet
+    if (fs::equivalent(runs[r], out, ec)) {
+      throw InputError(out.string() + ": the pooled report would overwrite run " + runs[r].string());
+    }
+    if (ReadConfig(runs[r])["sweep"] != config["sweep"]) {
+      throw InputError((runs[r] / "config.json").string() + ": another sweep than " +
+                       (runs.front() / "config.json").string() + "'s (only runs of one sweep pool)");
+    }
+    for (auto& e : MergeEpisodes({runs[r]}).episodes) {
+      e["index"] = static_cast<int>(r) * per_run + e["index"].get<int>();
+      episodes.push_back(std::move(e));
+    }
+  }
+  if (!policy_label.empty()) config["policy"] = policy_label;
+  config["sweep"]["repeats"] = sweep.repeats * static_cast<int>(runs.size());
+  config["pooled_runs"] = runs.size();
+  fs::create_directories(out);
+  core::WriteJsonFile(out / "config.json", config);
+  WriteEpisodes(out / "episodes.jsonl", episodes);
+  return WriteReport({out}, out);
 }
 
 void WriteComparison(const fs::path& a, const fs::path& b, const fs::path& out) {
@@ -295,7 +371,8 @@ void WriteComparison(const fs::path& a, const fs::path& b, const fs::path& out) 
                   100 * (rb - ra));
     md << row;
   }
-  const Json ra = BuildReport(ea, config), rb = BuildReport(eb, ReadConfig(b));
+  const auto box = SweepRegionBox(task, sweep);
+  const Json ra = BuildReport(ea, config, box), rb = BuildReport(eb, ReadConfig(b), box);
   WriteComparisonPage({a.string(), &ra}, {b.string(), &rb}, heatmaps, out / "compare.html");
 }
 

@@ -134,11 +134,25 @@ void WriteReportPage(const Json& report, const std::vector<PageImage>& heatmaps,
   }
 
   page.Heading("In the training regions vs novel positions");
-  page.Table({{"positions", "success [95% Wilson, %]"},
-              {{"in the training spawn regions", Rate(report["in_distribution"])},
-               {"novel (outside every region)", Rate(report["novel"])}}});
-  page.Bars("success rate, in-distribution vs novel (whiskers: 95% Wilson interval)",
-            {Bar("in distribution", report["in_distribution"]), Bar("novel", report["novel"])});
+  io::HtmlTable splits{{"positions", "success [95% Wilson, %]"},
+                       {{"in the training spawn regions", Rate(report["in_distribution"])},
+                        {"novel (outside every region)", Rate(report["novel"])}}};
+  std::vector<io::HtmlBar> split_bars = {Bar("in distribution", report["in_distribution"]),
+                                         Bar("novel", report["novel"])};
+  if (report.contains("region_box") && !report["region_box"].is_null()) {
+    const Json& box = report["region_box"];
+    const std::string bounds = " the regions' box, x " + Format("%.3f", box["min"][0].get<double>()) +
+                               " to " + Format("%.3f", box["max"][0].get<double>()) + " m, y " +
+                               Format("%.3f", box["min"][1].get<double>()) + " to " +
+                               Format("%.3f", box["max"][1].get<double>()) + " m";
+    splits.rows.push_back({"novel, between the regions (inside" + bounds + ")",
+                           Rate(report["novel_interior"])});
+    splits.rows.push_back({"novel, beyond the regions (outside that box)", Rate(report["novel_exterior"])});
+    split_bars.push_back(Bar("novel, between", report["novel_interior"]));
+    split_bars.push_back(Bar("novel, beyond", report["novel_exterior"]));
+  }
+  page.Table(splits);
+  page.Bars("success rate, in-distribution vs novel (whiskers: 95% Wilson interval)", split_bars);
 
   page.Heading("Per camera azimuth");
   io::HtmlTable az{{"azimuth offset (deg)", "success [95% Wilson, %]"}, {}};
