@@ -262,13 +262,14 @@ def test_parts_of_a_task_study_merge_into_the_summary_of_the_whole(quick_runs, t
 def test_demo_facts_count_every_expert_episode(tmp_path):
     # What `axisbench demo --facts` writes (DemoSummary::ToJson, tests/eval/demo_test.cpp).
     path = tmp_path / "demo.json"
+    interval = [0.8, 0.97]  # the C++'s Wilson interval, passed through as it is
     path.write_text(json.dumps({"episodes": 40, "kept": 37, "failed": 3, "demos_per_min": 60.0,
                                 "wall_s": 40.0,
                                 "expert": {"episodes": 40, "successes": 37, "success_rate": 0.925,
-                                           "wilson95": summarize.wilson95(37, 40)}}))
+                                           "wilson95": interval}}))
     facts = summarize.demo_facts(path)
     assert (facts["successes"], facts["episodes"], facts["kept"]) == (37, 40, 37)
-    assert facts["wilson95"] == summarize.wilson95(37, 40)
+    assert facts["wilson95"] == interval
     assert summarize.demo_facts(tmp_path / "missing.json") == {}
 
 
@@ -314,23 +315,34 @@ def table_after(md, heading):
     return rows
 
 
-def synthetic_episodes(rates_by_azimuth, n):
-    """n episodes per azimuth, the first round(rate * n) successful, all in distribution."""
-    return [{"error": None, "success": i < round(rate * n), "in_distribution": True,
-             "xy": [0.5, 0.2], "azimuth_offset_deg": a, "perturbation_level": 0}
-            for a, rate in rates_by_azimuth.items() for i in range(n)]
+def synthetic_run(run, rates_by_azimuth, n):
+    """A run directory of a sweep without a grid (pick_up_bowl, one perturbation level) with n
+    episodes per azimuth, the first round(rate * n) successful, all in distribution."""
+    run.mkdir(parents=True)
+    sweep = {"name": "angles", "azimuth_offsets_deg": sorted(rates_by_azimuth),
+             "perturbations": [{}], "repeats": n, "seed": 0}
+    (run / "config.json").write_text(json.dumps({"task_file": "tasks/pick_up_bowl.json",
+                                                 "sweep": sweep}))
+    episodes = [{"index": j * n + i, "cell": [0, 0], "xy": [0.5, 0.2], "azimuth_offset_deg": a,
+                 "perturbation_level": 0, "perturbation": {}, "in_distribution": True,
+                 "success": i < round(rate * n), "steps": 1, "wall_s": 0.0,
+                 "latency_ms": {"p50": 0.0}, "error": None}
+                for j, (a, rate) in enumerate(sorted(rates_by_azimuth.items())) for i in range(n)]
+    (run / "episodes.jsonl").write_text("".join(json.dumps(e) + "\n" for e in episodes))
+    return run
 
 
-def test_azimuth_tables_give_the_average_the_difference_and_the_spread_over_seeds():
+def test_azimuth_tables_give_the_average_the_difference_and_the_spread_over_seeds(tmp_path):
     seeds = [0, 1]
     rates = {"base": {0: {-40.0: 0.5, 40.0: 1.0}, 1: {-40.0: 0.25, 40.0: 0.75}},
              "cue": {0: {-40.0: 0.75, 40.0: 1.0}, 1: {-40.0: 0.75, 40.0: 0.5}}}
     ev = {"label": "angles", "variants": {}, "references": {}}
     for name, by_seed in rates.items():
-        per_seed = {str(s): summarize.breakdown(synthetic_episodes(by_seed[s], 4), None)
-                    for s in seeds}
-        pooled = summarize.breakdown([e for s in seeds for e in synthetic_episodes(by_seed[s], 4)],
-                                     None)
+        runs = [synthetic_run(tmp_path / f"{name}_{s}", by_seed[s], 4) for s in seeds]
+        per_seed = {str(s): summarize.breakdown(summarize.run_report(r, BINARY))
+                    for s, r in zip(seeds, runs)}
+        pooled = summarize.breakdown(summarize.pooled_report(runs, tmp_path / f"{name}_pooled",
+                                                             name, BINARY))
         ev["variants"][name] = summarize.variant_entry(name + " label", per_seed, pooled, seeds)
     names = [{"name": "base"}, {"name": "cue"}]
     e = {"label": "angles", "sweep_json": {"perturbations": [{}]}}
@@ -354,7 +366,7 @@ def test_viewpoint_quick_run_has_the_angle_table_with_the_bowl_in_distribution(q
     out, cache, _ = quick_run_of(quick_runs, "viewpoint")
     spec = json.loads((ROOT / "experiments" / "viewpoint.json").read_text())
     summary = json.loads((out / "summary.json").read_text())
-    angles = [summarize.azimuth_key(a) for a in spec["quick"]["sweep"]["azimuth_offsets_deg"]]
+    angles = ["%+.0f" % a for a in spec["quick"]["sweep"]["azimuth_offsets_deg"]]  # report.cpp's keys
     # One key format: summary.json's azimuth keys are report.json's (the C++'s).
     reports = sorted(cache.glob("runs/*/run/report.json"))
     assert reports

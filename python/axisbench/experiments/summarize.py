@@ -4,25 +4,25 @@ Every rate is a count k/n with its 95% Wilson interval, per training seed and po
 split by where the episode's object stood (inside the training spawn regions or at a novel
 position; novel positions further into those between the regions — inside their bounding box —
 and those beyond it), by camera azimuth and by calibration perturbation. Episodes that ended in
-an error are left out of every rate (as report.json does) and counted. The scripted expert's
-success while recording each dataset is reported beside them; a study with tasks gets a table
-and a grouped bar chart per task, and a note wherever the first variant (the baseline) is near
-zero, since such a row is no evidence for or against any variant.
+an error are left out of every rate and counted. Those counts are the C++'s, read and not
+recomputed: each run's report.json and one pooled over the seeds (`axisbench report --pool`);
+what is made here is what no report holds (spreads over seeds, differences between variants,
+tables, charts). The scripted expert's success while recording each dataset is reported beside
+them; a study with tasks gets a table and a grouped bar chart per task, and a note wherever the
+first variant (the baseline) is near zero, since such a row is no evidence for or against any
+variant.
 """
 
 import hashlib
 import json
-import math
 import os
 import pathlib
 import shutil
 import statistics
 import subprocess
 
-
 from axisbench.experiments import study as study_mod
 
-Z95 = 1.959963984540054
 SPLITS = study_mod.SPLITS
 SPLIT_NAMES = {"in_distribution": "in training regions", "novel": "novel positions",
                "novel_interior": "novel, between the regions",
@@ -32,88 +32,23 @@ SHORT_SPLIT_NAMES = {"in_distribution": "in regions", "novel": "novel", "novel_i
                      "novel_exterior": "beyond", "overall": "overall"}
 
 
-def wilson95(k, n):
-    if n == 0:
-        return [0.0, 1.0]
-    p = k / n
-    denom = 1 + Z95 ** 2 / n
-    centre = (p + Z95 ** 2 / (2 * n)) / denom
-    half = Z95 * math.sqrt(p * (1 - p) / n + Z95 ** 2 / (4 * n * n)) / denom
-    return [max(0.0, centre - half), min(1.0, centre + half)]
+RATE_KEYS = ("successes", "episodes", "success_rate", "wilson95", "errors")
 
 
-def rate(k, n, errors=0):
-    """k successes of n episodes (errors left out) with the rate and its Wilson interval."""
-    return {"successes": k, "episodes": n, "success_rate": k / n if n else 0.0,
-            "wilson95": wilson95(k, n), "errors": errors}
+def tally(t):
+    """A tally of report.json (k/n, rate, Wilson interval and errors, as the C++'s RateJson)
+    without the fields it carries beside them (a perturbation level's "level", ...)."""
+    return {k: t[k] for k in RATE_KEYS}
 
 
-def counts(episodes):
-    ok = [e for e in episodes if e["error"] is None]
-    return rate(sum(bool(e["success"]) for e in ok), len(ok), len(episodes) - len(ok))
-
-
-def read_episodes(run):
-    """The episodes of a run directory, one per index (a retried error replaced by its retry)."""
-    path = pathlib.Path(run) / "episodes.jsonl"
-    by_index = {}
-    for line in path.read_text().splitlines():
-        if line.strip():
-            rec = json.loads(line)
-            old = by_index.get(rec["index"])
-            if old is None or (old["error"] is not None and rec["error"] is None):
-                by_index[rec["index"]] = rec
-    return [by_index[i] for i in sorted(by_index)]
-
-
-def region_box(task_file, obj_name):
-    """(min xy, max xy) of the training spawn regions of the swept object, or None."""
-    task = json.loads(study_mod.resolve(task_file).read_text())
-    things = task.get("objects", []) + task.get("articulated", [])
-    obj = next((o for o in things if o["name"] == obj_name), None)
-    regions = (obj or {}).get("spawn", {}).get("regions")
-    if not regions:
-        return None
-    lo = [min(r["center"][i] - r.get("extent", [0, 0])[i] / 2 for r in regions) for i in (0, 1)]
-    hi = [max(r["center"][i] + r.get("extent", [0, 0])[i] / 2 for r in regions) for i in (0, 1)]
-    return lo, hi
-
-
-def in_split(e, split, box):
-    if split == "overall":
-        return True
-    if split == "in_distribution":
-        return e["in_distribution"]
-    if e["in_distribution"]:
-        return False
-    if split == "novel":
-        return True
-    if box is None:
-        return False
-    inside = all(box[0][i] <= e["xy"][i] <= box[1][i] for i in (0, 1))
-    return inside if split == "novel_interior" else not inside
-
-
-def azimuth_key(deg):
-    """The key of an azimuth offset (degrees) everywhere: report.json's per_azimuth keys and
-    heatmap_<key>.png names (report.cpp's AzimuthName, printf "%+.0f"), summary.json's
-    "azimuths" and "spread_azimuths", summary.md's tables: "+30", "-20", "+0"."""
-    return "%+.0f" % deg
-
-
-def level_key(level):
-    """The key of a perturbation level (report.json's per_perturbation "level", an integer)."""
-    return str(int(level))
-
-
-def breakdown(episodes, box):
-    """Counts per split, per azimuth (azimuth_key) and per perturbation level (level_key)."""
+def breakdown(report):
+    """What a summary keeps of a report.json (report.cpp's BuildReport): its counts per split,
+    per azimuth (its keys, "+30", in angle order) and per perturbation level ("0", "1", ...)."""
     return {
-        "splits": {s: counts([e for e in episodes if in_split(e, s, box)]) for s in SPLITS},
-        "azimuths": {azimuth_key(a): counts([e for e in episodes if e["azimuth_offset_deg"] == a])
-                     for a in sorted({e["azimuth_offset_deg"] for e in episodes})},
-        "perturbations": {level_key(p): counts([e for e in episodes if e["perturbation_level"] == p])
-                          for p in sorted({e["perturbation_level"] for e in episodes})},
+        "splits": {s: tally(report[s]) for s in SPLITS},
+        "azimuths": {k: tally(report["per_azimuth"][k])
+                     for k in sorted(report["per_azimuth"], key=float)},
+        "perturbations": {str(p["level"]): tally(p) for p in report["per_perturbation"]},
     }
 
 
@@ -167,32 +102,23 @@ def serve_facts(stats):
 
 
 def run_report(run, binary):
-    """The report.json of a run directory (`axisbench report RUN` writes it if the run has
-    none)."""
+    """The report.json of a run directory; `axisbench report RUN` writes it if the run has none
+    or one from before the report held every split."""
     path = pathlib.Path(run) / "report.json"
-    if not path.exists():
+    if not path.exists() or "novel_interior" not in json.loads(path.read_text()):
         subprocess.run([binary, "report", str(run)], check=True, stdout=subprocess.DEVNULL)
     return json.loads(path.read_text())
 
 
-def merged_run(runs, dest, label, binary):
-    """A run directory holding the episodes of `runs` (re-indexed one run after another) under
-    a readable policy label, reported by `axisbench report`: the pooled heatmaps."""
-    config = json.loads((runs[0] / "config.json").read_text())
-    config["policy"] = label
-    sweep = config["sweep"]
-    per_run = run_report(runs[0], binary)["expected_episodes"]  # the C++'s count of the sweep
-    sweep["repeats"] *= len(runs)
+def pooled_report(runs, dest, label, binary):
+    """The report.json of `runs` (one per seed, one sweep) pooled by `axisbench report --pool`
+    into the run directory `dest` under a readable policy label: every seed's episodes, the
+    pooled heatmaps."""
     if dest.exists():
         shutil.rmtree(dest)
-    dest.mkdir(parents=True)
-    (dest / "config.json").write_text(json.dumps(config, indent=2))
-    with open(dest / "episodes.jsonl", "w") as f:
-        for r, run in enumerate(runs):
-            for e in read_episodes(run):
-                f.write(json.dumps(dict(e, index=r * per_run + e["index"])) + "\n")
-    subprocess.run([binary, "report", str(dest)], check=True, stdout=subprocess.DEVNULL)
-    return dest
+    subprocess.run([binary, "report", *map(str, runs), "--pool", "--label", label,
+                    "--out", str(dest)], check=True, stdout=subprocess.DEVNULL)
+    return json.loads((dest / "report.json").read_text())
 
 
 # The charts' series colours (RGB), the first (the baseline) grey.
@@ -345,29 +271,25 @@ def write(st, runner, out, binary):
         sweep = e["sweep_json"]
         grid = sweep.get("grid")  # none: placements from the training distribution
         ev = {"label": e["label"], "sweep": sweep, "variants": {}, "references": {}}
-        task = st["datasets"][next(iter(st["datasets"]))]["task"]
-        box = region_box(task, grid["object"]) if grid else None
         for v in (v for v in st["variants"] if v["name"] in e["variants"]):
-            task = st["datasets"][v["dataset"]]["task"]
-            box = region_box(task, grid["object"]) if grid else None
             run_dirs = [runner.runs[(e["name"], v["name"], s)].dir / "run" for s in seeds]
             per_seed = {}
             for s, d in zip(seeds, run_dirs):
                 model = runner.models[(v["name"], s)]
                 run = runner.runs[(e["name"], v["name"], s)]
-                per_seed[str(s)] = {**breakdown(read_episodes(d), box),
+                per_seed[str(s)] = {**breakdown(run_report(d, binary)),
                                     "train": model.recorded().get("train", {}),
                                     "serve": run.recorded().get("serve", {})}
-            pooled_eps = [x for d in run_dirs for x in read_episodes(d)]
-            entry = variant_entry(v["label"], per_seed, breakdown(pooled_eps, box), seeds)
+            tag = hashlib.sha256("".join(runner.runs[(e["name"], v["name"], s)].key
+                                         for s in seeds).encode()).hexdigest()[:16]
+            pooled_dir = reports / tag
+            pooled = pooled_report(run_dirs, pooled_dir,
+                                   f"{v['label']}, {len(seeds)} seed(s) pooled", binary)
+            entry = variant_entry(v["label"], per_seed, breakdown(pooled), seeds)
             ev["variants"][v["name"]] = entry
             if grid and grid.get("nx", 1) * grid.get("ny", 1) > 1:
-                tag = hashlib.sha256("".join(runner.runs[(e["name"], v["name"], s)].key
-                                             for s in seeds).encode()).hexdigest()[:16]
-                merged = merged_run(run_dirs, reports / tag,
-                                    f"{v['label']}, {len(seeds)} seed(s) pooled", binary)
-                entry["report_dir"] = os.path.relpath(merged, study_mod.ROOT)  # no host paths
-                for png in sorted(merged.glob("heatmap_*.png")):
+                entry["report_dir"] = os.path.relpath(pooled_dir, study_mod.ROOT)  # no host paths
+                for png in sorted(pooled_dir.glob("heatmap_*.png")):
                     name = f"heatmap_{e['name']}_{v['name']}_{png.stem[len('heatmap_'):]}.png"
                     shutil.copyfile(png, out / name)
                     result["figures"].append(name)
@@ -375,7 +297,7 @@ def write(st, runner, out, binary):
             if e["name"] in r["evals"]:
                 d = runner.runs[(e["name"], r["name"], None)].dir / "run"
                 ev["references"][r["name"]] = {"label": r["label"],
-                                               "pooled": breakdown(read_episodes(d), box)}
+                                               "pooled": breakdown(run_report(d, binary))}
         for a, b in st["compare"]:
             if a in ev["variants"] and b in ev["variants"] and "report_dir" in ev["variants"][a]:
                 dest = reports / (pathlib.Path(ev["variants"][a]["report_dir"]).name + "_vs_" +
