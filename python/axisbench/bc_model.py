@@ -192,29 +192,29 @@ def stack_view(rgb: np.ndarray, cues: dict, config):
     return np.concatenate(parts, axis=-1), (np.concatenate(rays, axis=-1) if rays else None)
 
 
-def observation_inputs(obs: dict, config):
+def observation_inputs(obs: dict, config, policy="bc"):
     """A policy observation (serve_policy's decoded msgpack map) -> (views, rays, state): views
     a list of (1, size, size, C) uint8 arrays in config["views"] order, rays a list of
     (1, size, size, 6k) float32 arrays (or None where the config has no rays cue), state (1, 11)
-    float32. A missing key raises KeyError naming it."""
+    float32. A missing key raises KeyError naming it (and `policy`, the one that needs it)."""
     views, rays = [], []
     for view in config["views"]:
         key = VIEWS[view][1]
         if key not in obs:
-            raise KeyError(f"bc policy needs {key} (view '{view}')")
+            raise KeyError(f"{policy} policy needs {key} (view '{view}')")
         cues = {}
         for c in config_cues(config):
             cue_key = f"{key}_{c['name']}"
             if cue_key not in obs:
-                raise KeyError(f"bc policy trained with cue '{c['name']}' needs {cue_key}, which "
-                               f"the observation lacks (send it: axisbench eval --cues "
+                raise KeyError(f"{policy} policy trained with cue '{c['name']}' needs {cue_key}, "
+                               f"which the observation lacks (send it: axisbench eval --cues "
                                f"{','.join(x['name'] for x in config_cues(config))})")
             cues[c["name"]] = obs[cue_key]
         images, r = stack_view(obs[key], cues, config)
         views.append(images[None])
         rays.append(None if r is None else r[None])
     if STATE_KEY not in obs:
-        raise KeyError(f"bc policy needs {STATE_KEY}")
+        raise KeyError(f"{policy} policy needs {STATE_KEY}")
     state = np.asarray(obs[STATE_KEY], dtype=np.float64).reshape(-1)
     if state.shape[0] < 8:
         raise ValueError(f"{STATE_KEY} has {state.shape[0]} entries, expected 8")
@@ -330,7 +330,7 @@ def images_to_tensor(batch: np.ndarray, rays=None) -> torch.Tensor:
 
 
 def make_checkpoint(model: BCNet, stats: dict, extra: dict) -> dict:
-    return {"format": CHECKPOINT_FORMAT, "config": dict(model.config),
+    return {"format": CHECKPOINT_FORMAT, "policy": "bc", "config": dict(model.config),
             "state_dict": model.state_dict(),
             "stats": {k: np.asarray(v, dtype=np.float32) for k, v in stats.items()}, **extra}
 
@@ -355,6 +355,9 @@ class Predictor:
 
     def __init__(self, path):
         ckpt = torch.load(str(path), map_location="cpu")
+        if ckpt.get("policy", "bc") != "bc":
+            raise ValueError(f"{path}: a {ckpt['policy']} checkpoint, not a bc one: serve it "
+                             f"with --policy {ckpt['policy']}")
         if ckpt.get("format") not in READABLE_FORMATS:
             raise ValueError(f"{path}: not an {CHECKPOINT_FORMAT} checkpoint "
                              f"(format {ckpt.get('format')!r})")

@@ -165,7 +165,10 @@ class BCPolicy(BasePolicy):
         from axisbench import bc_model  # pins the CPU kernels, then imports torch
         bc_model.torch.set_num_threads(args.threads)
         self.bc_model = bc_model
-        self.predictor = bc_model.Predictor(args.checkpoint)
+        try:
+            self.predictor = bc_model.Predictor(args.checkpoint)
+        except ValueError as e:
+            raise SystemExit(f"serve_policy: --policy bc: {e}") from None
         self.chunk = self.predictor.config["chunk"]
         self.action_dim = bc_model.ACTION_DIM
         self.infer_ms = []
@@ -199,7 +202,137 @@ class BCPolicy(BasePolicy):
                   file=sys.stderr, flush=True)
 
 
-POLICIES = {cls.name: cls for cls in (ZeroPolicy, NoisePolicy, OraclePolicy, BCPolicy)}
+class DPPolicy(BasePolicy):
+    """The Diffusion Policy in --checkpoint (train_bc.py --policy dp; network, sampler and
+    preprocessing are axisbench.dp_model's). Replies with the n_action_steps (8) executed actions
+    of each prediction, shape (8, 7), so the harness asks again every 8 steps (sweep
+    replan_steps 0 or 8; the checkpoint pairs frames that far apart).
+
+    Observation horizon 2: the server keeps each stream's previous observation features (a
+    stream is one episode: per connection, per position in a batched request, or per value of
+    an optional integer key "observation/episode" where the client sends one). A stream's first
+    query repeats its observation. The harness sends no reset over the wire, so a new episode is
+    seen by: the optional integer key "observation/step" being 0 (or not after the previous
+    one); else the TCP standing at the training demonstrations' start pose (within
+    DP_START_TOLERANCE_M of it: every episode starts there, and a robot that has not left it
+    since sees the same state and scene anyway) or jumping more than DP_MAX_TRAVEL_M from the
+    previous query's."""
+
+    name = "dp"
+    STEP_KEY = "observation/step"
+    EPISODE_KEY = "observation/episode"
+    DP_START_TOLERANCE_M = 0.002
+    DP_MAX_TRAVEL_M = 0.5
+    MAX_STREAMS = 4096  # streams keyed by "observation/episode" kept, the oldest dropped
+
+    def __init__(self, args):
+        super().__init__(args)
+        if args.checkpoint is None:
+            raise SystemExit("serve_policy: --policy dp needs --checkpoint")
+        import weakref
+        from axisbench import dp_model  # pins the CPU kernels, then imports torch
+        dp_model.torch.set_num_threads(args.threads)
+        self.dp_model = dp_model
+        try:
+            self.predictor = dp_model.DPPredictor(args.checkpoint)
+        except ValueError as e:
+            raise SystemExit(f"serve_policy: --policy dp: {e}") from None
+        config = self.predictor.config
+        self.chunk = config["n_action_steps"]
+        self.action_dim = dp_model.ACTION_DIM
+        stats = self.predictor.stats
+        self.start_tcp = stats.get("start_tcp")
+        self.start_tolerance = self.DP_START_TOLERANCE_M + float(stats.get("start_spread", 0.0))
+        self.by_connection = weakref.WeakKeyDictionary()  # asyncio task -> {position: stream}
+        self.by_episode = {}
+        self.local = {}
+        self.infer_ms, self.new_episodes = [], 0
+
+    def metadata(self):
+        meta = super().metadata()
+        meta["checkpoint"] = str(self.predictor.checkpoint.get("train", {}).get("demos_file", ""))
+        meta["dp_config"] = self.predictor.config
+        meta["cues"] = [c["name"] for c in
+                        self.dp_model.bc_model.config_cues(self.predictor.config)]
+        meta["optional_keys"] = [self.STEP_KEY, self.EPISODE_KEY]
+        return meta
+
+    def reset(self):
+        self.by_connection.clear()
+        self.by_episode.clear()
+        self.local.clear()
+
+    def _stream(self, obs, position):
+        """The history of the stream `obs` belongs to (a dict, empty when new)."""
+        if self.EPISODE_KEY in obs:
+            key = int(np.asarray(obs[self.EPISODE_KEY]).reshape(-1)[0])
+            if key not in self.by_episode and len(self.by_episode) >= self.MAX_STREAMS:
+                self.by_episode.pop(next(iter(self.by_episode)))
+            return self.by_episode.setdefault(key, {})
+        import asyncio
+        try:
+            task = asyncio.current_task()  # the connection's handler
+        except RuntimeError:  # called outside an event loop (tools, tests)
+            task = None
+        streams = self.local if task is None else self.by_connection.setdefault(task, {})
+        return streams.setdefault(position, {})
+
+    def _new_episode(self, obs, stream, tcp):
+        if "frame" not in stream:
+            return True
+        if self.STEP_KEY in obs:
+            step = int(np.asarray(obs[self.STEP_KEY]).reshape(-1)[0])
+            return step == 0 or step <= stream.get("step", -1)
+        if self.start_tcp is not None and \
+                np.linalg.norm(tcp - self.start_tcp) <= self.start_tolerance:
+            return True
+        return bool(np.linalg.norm(tcp - stream["tcp"]) > self.DP_MAX_TRAVEL_M)
+
+    def infer_batch(self, obs_list):
+        """One batched sampler call for a list of observations (each its own stream)."""
+        start = time.monotonic()
+        prev, cur, queries, streams = [], [], [], []
+        for position, obs in enumerate(obs_list):
+            frame = self.predictor.frame(obs)
+            tcp = np.asarray(obs[self.dp_model.bc_model.STATE_KEY], np.float64).reshape(-1)[:3]
+            stream = self._stream(obs, position)
+            if self._new_episode(obs, stream, tcp):
+                stream.clear()
+                stream.update(frame=frame, queries=0)
+                self.new_episodes += 1
+            prev.append(stream["frame"])
+            cur.append(frame)
+            queries.append(stream["queries"])
+            stream.update(frame=frame, tcp=tcp, queries=stream["queries"] + 1)
+            if self.STEP_KEY in obs:
+                stream["step"] = int(np.asarray(obs[self.STEP_KEY]).reshape(-1)[0])
+            streams.append(stream)
+        actions = self.predictor.predict(prev, cur, queries)[:, :self.chunk]
+        elapsed = (time.monotonic() - start) * 1e3
+        self.infer_ms.extend([elapsed / len(obs_list)] * len(obs_list))
+        return [{"actions": a} for a in actions]
+
+    def infer(self, obs):
+        return self.infer_batch([obs])[0]
+
+    def stats(self):
+        out = {**super().stats(), "queries": len(self.infer_ms),
+               "episodes_seen": self.new_episodes,
+               "numerics": self.dp_model.numerics.provenance()}
+        if self.infer_ms:
+            ms = np.asarray(self.infer_ms)
+            out.update(infer_ms_p50=float(np.median(ms)), infer_ms_p90=float(np.percentile(ms, 90)))
+        return out
+
+    def close(self):
+        s = self.stats()
+        if s["queries"]:
+            print(f"serve_policy: dp: {s['queries']} queries, {s['episodes_seen']} episodes, "
+                  f"inference (preprocessing + sampler) median {s['infer_ms_p50']:.2f} ms, "
+                  f"p90 {s['infer_ms_p90']:.2f} ms", file=sys.stderr, flush=True)
+
+
+POLICIES = {cls.name: cls for cls in (ZeroPolicy, NoisePolicy, OraclePolicy, BCPolicy, DPPolicy)}
 
 # ------------------------------------------------------------------------------------------
 # faults (testing aids)
@@ -398,8 +531,9 @@ Every reply carries "request_index", the request's number.""")
     p.add_argument("--grasp-dz", type=float, default=0.005,
                    help="oracle: grasp height above the object's centre, m")
     p.add_argument("--lift", type=float, default=0.15, help="oracle: lift after closing, m")
-    p.add_argument("--checkpoint", default=None, help="bc: checkpoint from train_bc.py")
-    p.add_argument("--threads", type=int, default=1, help="bc: torch threads")
+    p.add_argument("--checkpoint", default=None,
+                   help="bc, dp: checkpoint from train_bc.py (dp: train_bc.py --policy dp)")
+    p.add_argument("--threads", type=int, default=1, help="bc, dp: torch threads")
     p.add_argument("--action-dim", type=int, default=7)
     p.add_argument("--chunk", type=int, default=None,
                    help="reply with H actions, shape (H, action_dim); default one, (action_dim,)")

@@ -1,8 +1,16 @@
-"""Trains a small convolutional behaviour-cloning policy from an axisbench demonstration file.
+"""Trains a small convolutional behaviour-cloning policy, or a Diffusion Policy, from an
+axisbench demonstration file.
 
     train_bc.py demos.hdf5 --out policy.pt [--cues NAME,...] [--cue] [--views front,wrist]
         [--image-size 96] [--chunk 1] [--epochs 10] [--batch-size 64] [--lr 1e-3] [--seed 0]
         [--shift 4] [--encoder spatial_softmax|pooled] [--ray-fusion embed|concat] [--cache DIR]
+    train_bc.py demos.hdf5 --out dp.pt --policy dp [--encoder frozen:bc.pt] [--steps N]
+        [--horizon 16] [--n-action-steps 8] [--down-dims 64,128,256] [--inference-steps 10] ...
+
+--policy dp trains axisbench.dp_model's Diffusion Policy with the same data loading, checkpoint
+writing and facts (dp_model.py documents the network, the training and `--encoder
+frozen:BC.pt`, whose BC checkpoint fixes the views, cues and image size); the checkpoint records
+`policy` ("bc" or "dp") and `serve_policy.py --policy dp` serves it.
 
 Reads every data/demo_k (inspect_demos documents the layout): the RGB of each view
 in --views (front = obs/agentview_rgb, wrist = obs/eye_in_hand_rgb), with --cues each named
@@ -41,6 +49,7 @@ import h5py
 import numpy as np
 
 from axisbench import bc_model, numerics  # bc_model pins the CPU kernels before torch loads
+from axisbench import dp_model  # noqa: E402
 
 import torch  # noqa: E402
 import torch.nn.functional as F  # noqa: E402
@@ -195,21 +204,89 @@ def parse_args(argv=None):
     p.add_argument("--chunk", type=int, default=1, help="actions predicted per query (H)")
     p.add_argument("--channels", default="16,32,32,32", help="the four convolutions' widths")
     p.add_argument("--hidden", type=int, default=256, help="MLP width")
-    p.add_argument("--encoder", choices=bc_model.ENCODERS, default="spatial_softmax",
-                   help="image encoder: spatial-softmax keypoints, or global average pooling")
+    p.add_argument("--policy", choices=("bc", "dp"), default="bc",
+                   help="bc: the behaviour-cloning CNN; dp: Diffusion Policy (dp_model.py)")
+    p.add_argument("--encoder", default="spatial_softmax",
+                   help="image encoder: spatial_softmax (keypoints) or pooled (global average "
+                        "pooling); dp also frozen:BC.pt (that BC checkpoint's encoders, frozen, "
+                        "their features cached per frame)")
     p.add_argument("--ray-fusion", choices=bc_model.RAY_FUSIONS, default="embed",
                    help="rays cues: their own encoder pooled into a camera embedding (embed), or "
                         "stacked into the first convolution with the RGB (concat, the old way)")
     p.add_argument("--epochs", type=int, default=10)
     p.add_argument("--batch-size", type=int, default=64)
-    p.add_argument("--lr", type=float, default=1e-3)
-    p.add_argument("--weight-decay", type=float, default=1e-4)
+    p.add_argument("--lr", type=float, default=None, help="default 1e-3 (bc), 1e-4 (dp)")
+    p.add_argument("--weight-decay", type=float, default=None, help="default 1e-4 (bc), 1e-6 (dp)")
+    dp = p.add_argument_group("Diffusion Policy (--policy dp)")
+    dp.add_argument("--steps", type=int, default=None,
+                    help="gradient steps (default: --epochs passes over the samples)")
+    dp.add_argument("--warmup", type=int, default=500,
+                    help="learning-rate warm-up steps (at most a tenth of --steps)")
+    dp.add_argument("--horizon", type=int, default=None, help="actions predicted (16)")
+    dp.add_argument("--n-action-steps", type=int, default=None,
+                    help="actions executed of each prediction: the reply's chunk (8)")
+    dp.add_argument("--obs-stride", type=int, default=None,
+                    help="steps between the two observed frames (default --n-action-steps: "
+                         "the server sees one observation per executed chunk)")
+    dp.add_argument("--down-dims", default=None, help="the U-Net's widths (32,64,128)")
+    dp.add_argument("--train-timesteps", type=int, default=None, help="DDPM steps (100)")
+    dp.add_argument("--inference-steps", type=int, default=None, help="DDIM steps (10)")
     p.add_argument("--shift", type=int, default=4, help="random image shift, pixels (0: none)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--threads", type=int, default=2, help="torch threads")
     p.add_argument("--cache", default=None, metavar="DIR",
                    help="keep the preprocessed dataset here (.npz) for later runs")
     args = p.parse_args(argv)
+    if args.lr is None:
+        args.lr = 1e-4 if args.policy == "dp" else 1e-3
+    if args.weight_decay is None:
+        args.weight_decay = 1e-6 if args.policy == "dp" else 1e-4
+    if args.policy == "bc" and args.steps is not None:
+        p.error("--steps: for --policy dp (bc trains --epochs)")
+    if args.policy == "dp" and args.chunk != 1:
+        p.error("--chunk: a dp predicts --horizon actions and replies with --n-action-steps")
+    if args.steps is not None and args.steps < 1:
+        p.error("--steps must be at least 1")
+    if args.down_dims is not None:
+        args.down_dims = [int(c) for c in args.down_dims.split(",")]
+    args.encoder_source = None
+    if args.encoder.startswith("frozen:"):
+        if args.policy != "dp":
+            p.error("--encoder frozen:BC.pt is for --policy dp")
+        source = args.encoder[len("frozen:"):]
+        if not os.path.exists(source):
+            p.error(f"--encoder {args.encoder}: no such file")
+        try:
+            args.encoder_source, image_config = dp_model.frozen_encoder_source(source)
+        except ValueError as e:
+            p.error(str(e))
+        args.encoder_path = os.path.abspath(source)
+        # The BC checkpoint fixes what the encoders see; options that disagree are refused.
+        given = {"views": args.views.split(","), "image_size": args.image_size,
+                 "channels": [int(c) for c in args.channels.split(",")]}
+        defaults = {"views": p.get_default("views").split(","),
+                    "image_size": p.get_default("image_size"),
+                    "channels": [int(c) for c in p.get_default("channels").split(",")]}
+        for k, v in given.items():
+            if v != defaults[k] and v != image_config[k]:
+                p.error(f"--{k.replace('_', '-')}: {v} disagrees with the frozen encoder's "
+                        f"{image_config[k]} ({source})")
+        if args.cues or args.cue:
+            names = [c for c in args.cues.split(",") if c] + (["axis_cue"] if args.cue else [])
+            if sorted(set(names)) != sorted(c["name"] for c in image_config["cues"]):
+                p.error(f"--cues: {','.join(names)} disagrees with the frozen encoder's "
+                        f"{','.join(c['name'] for c in image_config['cues']) or 'none'}")
+        args.views = ",".join(image_config["views"])
+        args.image_size = image_config["image_size"]
+        args.channels = ",".join(map(str, image_config["channels"]))
+        args.cues = ",".join(c["name"] for c in image_config["cues"])
+        args.cue = False
+        args.encoder = image_config["encoder"]
+        if "ray_fusion" in image_config:
+            args.ray_fusion = image_config["ray_fusion"]
+    elif args.encoder not in bc_model.ENCODERS:
+        p.error(f"--encoder {args.encoder!r}: expected one of {', '.join(bc_model.ENCODERS)}"
+                f" or frozen:BC.pt")
     views = [v for v in args.views.split(",") if v]
     if not views or any(v not in bc_model.VIEWS for v in views) or len(set(views)) != len(views):
         p.error(f"--views: a comma-separated subset of {', '.join(bc_model.VIEWS)}")
@@ -237,25 +314,18 @@ def parse_args(argv=None):
                    "encoder": args.encoder}
     if bc_model.rays_channels(args.config):
         args.config["ray_fusion"] = args.ray_fusion
+    if args.policy == "dp":
+        try:
+            args.config = dp_model.config_from_args(args, args.config)
+        except ValueError as e:
+            p.error(str(e))
+        args.config["encoder_mode"] = "frozen" if args.encoder_source else "end_to_end"
     return args
 
 
-def main(argv=None):
-    args = parse_args(argv)
-    torch.set_num_threads(args.threads)
-    torch.manual_seed(args.seed)
-    config = args.config
-
-    t0 = time.monotonic()
-    data = load_demos_cached(args.demos, config, args.cache)
+def train_bc(args, config, data):
+    """Trains the BC network on `data` -> (checkpoint dict, facts dict)."""
     n = len(data["actions"])
-    load_s = time.monotonic() - t0
-    cue_names = ",".join(c["name"] for c in config["cues"])
-    print(f"train_bc: {data['demos']} demos, {n} samples, views {','.join(config['views'])}"
-          f"{' + cues ' + cue_names if cue_names else ''}, {config['image_size']}px, "
-          f"{config['encoder']} encoder, loaded in "
-          f"{load_s:.1f} s", flush=True)
-
     stats = normalisation(data)
     targets = chunk_targets(data["actions"], data["demo"], data["step"], config["chunk"])
     targets = (targets - stats["action_mean"]) / stats["action_std"]
@@ -296,7 +366,6 @@ def main(argv=None):
         print(f"train_bc: epoch {epoch + 1}/{args.epochs} loss {loss_value:.4f} "
               f"lr {sched.get_last_lr()[0]:.2e} {rate:.0f} samples/s", flush=True)
     train_s = time.monotonic() - train_start
-    samples_per_s = args.epochs * n / train_s
 
     model.eval()
     probe_idx = np.arange(min(PROBE_SAMPLES, n))
@@ -305,14 +374,47 @@ def main(argv=None):
     probe_state = data["state"][probe_idx]
     probe = {"views": probe_views, "rays": probe_rays, "state": probe_state,
              "actions": bc_model.predict(model, stats, probe_views, probe_state, probe_rays)}
-    train_info = {"demos_file": os.path.abspath(args.demos), "demos": data["demos"],
-                  "samples": n, "epochs": args.epochs, "batch_size": args.batch_size,
+    facts = {"epochs": args.epochs, "final_loss": loss_value, "train_s": train_s,
+             "samples_per_s": args.epochs * n / train_s, "parameters": params}
+    return bc_model.make_checkpoint(model, stats, {"probe": probe}), facts
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    torch.set_num_threads(args.threads)
+    torch.manual_seed(args.seed)
+    config = args.config
+
+    t0 = time.monotonic()
+    data = load_demos_cached(args.demos, config, args.cache)
+    n = len(data["actions"])
+    load_s = time.monotonic() - t0
+    cue_names = ",".join(c["name"] for c in config["cues"])
+    print(f"train_bc: {args.policy}: {data['demos']} demos, {n} samples, views "
+          f"{','.join(config['views'])}{' + cues ' + cue_names if cue_names else ''}, "
+          f"{config['image_size']}px, {config['encoder']} encoder"
+          f"{' (frozen: ' + args.encoder_path + ')' if args.encoder_source else ''}, loaded in "
+          f"{load_s:.1f} s", flush=True)
+
+    if args.policy == "dp":
+        if args.steps is None:
+            args.steps = args.epochs * ((n + args.batch_size - 1) // args.batch_size)
+        ckpt, facts = dp_model.train(args, config, data, random_shift,
+                                     log=lambda line: print(line, flush=True))
+        if args.encoder_source:
+            ckpt["encoder_source"] = {"checkpoint": args.encoder_path,
+                                      "train": args.encoder_source.get("train", {})}
+    else:
+        ckpt, facts = train_bc(args, config, data)
+    train_info = {"policy": args.policy, "demos_file": os.path.abspath(args.demos),
+                  "demos": data["demos"], "samples": n, "batch_size": args.batch_size,
                   "lr": args.lr, "weight_decay": args.weight_decay, "shift": args.shift,
-                  "seed": args.seed, "final_loss": loss_value, "train_s": train_s,
-                  "samples_per_s": samples_per_s, "parameters": params,
+                  "seed": args.seed, **facts,
                   "torch": torch.__version__, "threads": args.threads,
                   "numerics": numerics.provenance()}
-    ckpt = bc_model.make_checkpoint(model, stats, {"train": train_info, "probe": probe})
+    if args.encoder_source:
+        train_info["encoder_source"] = args.encoder_path
+    ckpt["train"] = train_info
     out = pathlib.Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(out.name + ".tmp")
@@ -323,9 +425,10 @@ def main(argv=None):
     tmp = facts_path(out).with_name(facts_path(out).name + ".tmp")
     tmp.write_text(json.dumps(facts, indent=1) + "\n")
     tmp.replace(facts_path(out))
-    print(f"train_bc: {params} parameters, {args.epochs} epochs in {train_s:.1f} s, "
-          f"{samples_per_s:.0f} training samples/s, final loss {loss_value:.4f} -> {out}",
-          flush=True)
+    length = (f"{args.steps} steps" if args.policy == "dp" else f"{args.epochs} epochs")
+    print(f"train_bc: {train_info['parameters']} parameters, {length} in "
+          f"{train_info['train_s']:.1f} s, {train_info['samples_per_s']:.0f} training samples/s, "
+          f"final loss {train_info['final_loss']:.4f} -> {out}", flush=True)
 
 
 if __name__ == "__main__":
