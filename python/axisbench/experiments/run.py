@@ -47,6 +47,8 @@ TRAIN_SCRIPTS = tuple(PACKAGE + m for m in ("train_bc.py", "bc_model.py", "cue_f
                                             "numerics.py"))
 SERVER_SCRIPTS = tuple(PACKAGE + m for m in ("serve_policy.py", "protocol.py", "bc_model.py",
                                              "cue_format.py", "numerics.py"))
+# Only Diffusion Policy stages depend on dp_model.py: its edits leave BC caches alone.
+DP_SCRIPTS = (PACKAGE + "dp_model.py",)
 DONE = "done.json"
 
 
@@ -108,12 +110,16 @@ class Runner:
         self.harness = study_mod.tree_digest(HARNESS_SOURCES)
         self.train_digest = study_mod.key(*[study_mod.file_digest(p) for p in TRAIN_SCRIPTS])
         self.server_digest = study_mod.key(*[study_mod.file_digest(p) for p in SERVER_SCRIPTS])
+        self.dp_digest = study_mod.key(*[study_mod.file_digest(p) for p in DP_SCRIPTS])
         self.stages = []
         self.datasets, self.models, self.runs = {}, {}, {}
         self.plan()
 
     # ---- the plan: every stage with its key, before anything runs ----
     def add(self, kind, name, key, action, meta):
+        same = next((s for s in self.stages if s.kind == kind and s.key == key), None)
+        if same is not None:  # e.g. a DP's frozen encoder that is also a BC variant
+            return same
         d = self.cache / kind / key
         s = Stage(kind, name, key, d, action, meta)
         self.stages.append(s)
@@ -128,6 +134,9 @@ class Runner:
         for v in st["variants"]:
             for seed in st["seeds"]:
                 ds = self.datasets[v["dataset"]]
+                if v["train"].get("policy", "bc") == "dp":
+                    self.models[(v["name"], seed)] = self.plan_dp(v, seed, ds)
+                    continue
                 k = study_mod.key("model", ds.key, v["views"], v["cues"], v["train"], seed,
                                   self.train_digest)
                 self.models[(v["name"], seed)] = self.add(
@@ -159,6 +168,23 @@ class Runner:
                     {"eval": e["name"], "variant": r["name"], "seed": None, "server": r["server"],
                      "task": r["task"], "sweep": sweep})
 
+    def plan_dp(self, v, seed, ds):
+        """A Diffusion Policy's stage; with frozen_encoder, first the BC model whose encoders it
+        freezes (keyed as a BC variant with those settings would be, so it is shared)."""
+        encoder = None
+        frozen = v["train"].get("frozen_encoder")
+        if frozen is not None:
+            bk = study_mod.key("model", ds.key, v["views"], v["cues"], frozen, seed,
+                               self.train_digest)
+            encoder = self.add("models", f"train {v['name']} encoder (bc) seed {seed}", bk,
+                               self.train, {"variant": v["name"], "seed": seed,
+                                            "dataset": ds.key, "settings": frozen})
+        k = study_mod.key("model", ds.key, v["views"], v["cues"], v["train"], seed,
+                          self.train_digest, self.dp_digest, encoder and encoder.key)
+        return self.add("models", f"train {v['name']} seed {seed}", k, self.train,
+                        {"variant": v["name"], "seed": seed, "dataset": ds.key,
+                         "encoder": encoder and encoder.key})
+
     @staticmethod
     def sweep_for(e, v):
         return study_mod.deep_merge(e["sweep_json"], v["sweep"])
@@ -186,7 +212,11 @@ class Runner:
                "--views", ",".join(v["views"]), "--cache", self.cache / "preprocessed"]
         if v["cues"]:
             cmd += ["--cues", ",".join(v["cues"])]
-        for k, val in sorted(v["train"].items()):
+        settings = dict(stage.meta.get("settings", v["train"]))  # a DP's encoder: its BC's
+        if settings.pop("frozen_encoder", None) is not None:
+            cmd += ["--encoder", f"frozen:{self.cache / 'models' / stage.meta['encoder']}"
+                                 f"/model.pt"]
+        for k, val in sorted(settings.items()):
             cmd += ["--" + k.replace("_", "-"),
                     ",".join(map(str, val)) if isinstance(val, list) else val]
         run_logged(cmd, stage.dir / "log.txt")
@@ -200,8 +230,9 @@ class Runner:
         if m["seed"] is None:
             server_args = m["server"]
         else:
-            cues = next(v for v in self.study["variants"] if v["name"] == m["variant"])["cues"]
-            server_args = ["--policy", "bc", "--checkpoint",
+            v = next(x for x in self.study["variants"] if x["name"] == m["variant"])
+            cues = v["cues"]
+            server_args = ["--policy", v["train"].get("policy", "bc"), "--checkpoint",
                            str(self.models[(m["variant"], m["seed"])].dir / "model.pt")]
         serve_log, stats = stage.dir / "serve.log", stage.dir / "serve.json"
         serve_log.unlink(missing_ok=True)

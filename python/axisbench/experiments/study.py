@@ -25,6 +25,11 @@ SPLITS = ("in_distribution", "novel", "novel_interior", "novel_exterior", "overa
 DATASET_KEYS = {"task", "episodes", "seed", "azimuths", "cues", "workers"}
 TRAIN_KEYS = {"epochs", "image_size", "batch_size", "lr", "weight_decay", "chunk", "channels",
               "hidden", "shift", "encoder", "ray_fusion", "threads"}
+# Diffusion Policy (train_bc.py --policy dp): its options, and `frozen_encoder`, the BC training
+# settings of the model whose encoders it freezes (the runner trains that model first).
+DP_TRAIN_KEYS = {"policy", "steps", "warmup", "horizon", "n_action_steps", "obs_stride",
+                 "down_dims", "train_timesteps", "inference_steps", "frozen_encoder"}
+POLICIES = ("bc", "dp")
 VARIANT_KEYS = {"name", "label", "dataset", "views", "cues", "train", "sweep"}
 EVAL_KEYS = {"name", "label", "sweep", "overrides", "variants"}
 REFERENCE_KEYS = {"name", "label", "server", "privileged", "evals", "task"}
@@ -93,9 +98,9 @@ def load_study(path, quick=False, only_tasks=None):
     study.setdefault("references", [])
     study.setdefault("compare", [])
     study.setdefault("quick", {})
-    _check_keys(study["train"], TRAIN_KEYS, f"{w}: train")
+    _check_keys(study["train"], TRAIN_KEYS | DP_TRAIN_KEYS, f"{w}: train")
     _check_keys(study["quick"], QUICK_KEYS, f"{w}: quick")
-    _check_keys(study["quick"].get("train", {}), TRAIN_KEYS, f"{w}: quick.train")
+    _check_keys(study["quick"].get("train", {}), TRAIN_KEYS | DP_TRAIN_KEYS, f"{w}: quick.train")
     _check_keys(study["quick"].get("datasets", {}), DATASET_KEYS, f"{w}: quick.datasets")
 
     if only_tasks is not None:
@@ -154,11 +159,12 @@ def load_study(path, quick=False, only_tasks=None):
             raise StudyError(f"{where}.views: a non-empty subset of {', '.join(VIEWS)}")
         if not isinstance(v["cues"], list) or not all(isinstance(c, str) for c in v["cues"]):
             raise StudyError(f"{where}.cues: expected a list of cue names")
-        _check_keys(v.get("train", {}), TRAIN_KEYS, f"{where}.train")
+        _check_keys(v.get("train", {}), TRAIN_KEYS | DP_TRAIN_KEYS, f"{where}.train")
         train = deep_merge(study["train"], v.get("train", {}))
         if quick:
             train = deep_merge(train, study["quick"].get("train", {}))
         v["train"] = train
+        _check_policy(train, f"{where}.train", quick, study["quick"].get("train", {}))
 
     if not isinstance(study["evals"], list) or not study["evals"]:
         raise StudyError(f"{w}: evals: expected a non-empty list")
@@ -234,6 +240,23 @@ def load_study(path, quick=False, only_tasks=None):
     return study
 
 
+def _check_policy(train, where, quick, quick_train):
+    """A variant's resolved training settings: the policy, and a DP's frozen encoder's BC
+    settings (with --quick the quick patch's BC keys apply to them as well)."""
+    policy = train.get("policy", "bc")
+    if policy not in POLICIES:
+        raise StudyError(f"{where}.policy: {policy!r} is not one of {', '.join(POLICIES)}")
+    dp_only = sorted(k for k in DP_TRAIN_KEYS - {"policy"} if k in train)
+    if policy == "bc" and dp_only:
+        raise StudyError(f"{where}.{dp_only[0]}: a Diffusion Policy key (set policy: dp)")
+    frozen = train.get("frozen_encoder")
+    if frozen is not None:
+        _check_keys(frozen, TRAIN_KEYS, f"{where}.frozen_encoder")
+        if quick:
+            train["frozen_encoder"] = deep_merge(
+                frozen, {k: v for k, v in quick_train.items() if k in TRAIN_KEYS})
+
+
 def _cross_tasks(study, w):
     """The variants crossed with the study's tasks (validated): "task-variant" for each task, in
     task order, each variant after the other within a task."""
@@ -252,7 +275,7 @@ def _cross_tasks(study, w):
         spec.setdefault("note", "")
         if spec["dataset"] not in study["datasets"]:
             raise StudyError(f"{where}.dataset: no dataset named '{spec['dataset']}'")
-        _check_keys(spec["train"], TRAIN_KEYS, f"{where}.train")
+        _check_keys(spec["train"], TRAIN_KEYS | DP_TRAIN_KEYS, f"{where}.train")
         if not isinstance(spec["sweep"], dict):
             raise StudyError(f"{where}.sweep: expected an object merged into the sweep")
         for v in study["variants"]:

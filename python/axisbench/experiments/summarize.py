@@ -138,7 +138,7 @@ def spread(rates):
 
 
 TRAIN_FACTS = ("parameters", "epochs", "train_s", "samples_per_s", "final_loss", "samples",
-               "numerics")
+               "numerics", "policy", "steps", "feature_cache_s", "encoder_mode")
 
 
 def train_facts(facts):
