@@ -42,6 +42,7 @@ and the BC study already trained it for every variant.
 Runs with Debian's /usr/bin/python3 (python3-torch, numpy).
 """
 
+import copy
 import math
 import time
 
@@ -146,7 +147,8 @@ class SinusoidalEmbedding(nn.Module):
 
     def forward(self, t: torch.Tensor) -> torch.Tensor:
         half = self.dim // 2
-        freq = torch.exp(torch.arange(half, dtype=torch.float32) * (-math.log(10000.0) / (half - 1)))
+        freq = torch.exp(torch.arange(half, dtype=torch.float32) *
+                         (-math.log(10000.0) / (half - 1)))
         arg = t.float()[:, None] * freq[None, :]
         return torch.cat([arg.sin(), arg.cos()], dim=1)
 
@@ -321,7 +323,6 @@ class EMA:
     (from 0) is min(EMA_MAX_DECAY, 1 - (1 + k)^-EMA_POWER), the warm-up of Chi et al.'s EMA."""
 
     def __init__(self, model: nn.Module):
-        import copy
         self.model = copy.deepcopy(model).eval()
         for p in self.model.parameters():
             p.requires_grad_(False)
@@ -464,12 +465,13 @@ def load_frozen_encoders(model: DPNet, bc_ckpt: dict):
         p.requires_grad_(False)
 
 
-def train(args, config, data, random_shift, log=print):
+def train(args, config, data, random_shift, chunk_targets, log=print):
     """Trains a DP on `data` (train_bc.load_demos) -> (checkpoint dict, facts dict). `args`:
-    train_bc's (steps, batch_size, lr, weight_decay, shift, seed, encoder_source)."""
+    train_bc's (steps, warmup, batch_size, lr, weight_decay, shift, seed, encoder_source: the
+    frozen encoders' BC checkpoint or None); random_shift and chunk_targets: the trainer's image
+    augmentation and action windows, shared with BC."""
     stats = normalisation(data)
     n = len(data["actions"])
-    from axisbench.train_bc import chunk_targets  # the trainer's, shared with BC
     targets = chunk_targets(data["actions"], data["demo"], data["step"], config["horizon"])
     targets = (targets - stats["action_mid"]) / stats["action_half"]
     targets_t = torch.from_numpy(targets.astype(np.float32))

@@ -399,7 +399,7 @@ def main(argv=None):
     if args.policy == "dp":
         if args.steps is None:
             args.steps = args.epochs * ((n + args.batch_size - 1) // args.batch_size)
-        ckpt, facts = dp_model.train(args, config, data, random_shift,
+        ckpt, facts = dp_model.train(args, config, data, random_shift, chunk_targets,
                                      log=lambda line: print(line, flush=True))
         if args.encoder_source:
             ckpt["encoder_source"] = {"checkpoint": args.encoder_path,

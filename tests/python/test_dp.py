@@ -5,6 +5,7 @@ server, determinism, the checkpoint check and the errors that name a missing key
 /usr/bin/python3 -m pytest (Debian's python3-torch)."""
 
 import asyncio
+import json
 import os
 import pathlib
 import subprocess
@@ -255,6 +256,8 @@ def test_served_dp_replays_the_ten_demonstrations_it_overfitted(demos, overfit):
     err_m = np.abs(got[..., :3] - wanted[..., :3]).mean()
     flat = wanted.reshape(-1, 7)
     baseline_m = np.abs(flat[:, :3] - flat[:, :3].mean(0)).mean()
+    print(f"dp replay: mean |dxyz error| {err_m * 1e3:.2f} mm over {len(got)} chunks; "
+          f"the mean action's {baseline_m * 1e3:.2f} mm")
     assert err_m < REPLAY_POS_MEAN_TOL_M, (err_m, baseline_m)
     assert err_m < BASELINE_FACTOR * baseline_m, (err_m, baseline_m)
 
@@ -334,3 +337,52 @@ def test_missing_view_or_cue_is_named_and_checkpoint_kinds_are_checked(demos, bc
                            str(tmp_path / "x.pt"), "--policy", "dp", "--encoder",
                            f"frozen:{ckpt}"], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2 and "not a BC checkpoint" in proc.stderr
+
+
+def test_end_to_end_dp_trains_its_encoders_and_is_served(demos, tmp_path):
+    ckpt = tmp_path / "e2e.pt"
+    proc = run([PY, SCRIPTS / "train_bc.py", demos, "--out", ckpt, "--policy", "dp",
+                "--views", "front", "--image-size", 16, "--steps", 3, "--batch-size", 8,
+                "--down-dims", "16,32", "--seed", 2, "--threads", 1])
+    assert "frozen" not in proc.stdout
+    facts = json.loads(ckpt.with_suffix(".json").read_text())
+    assert facts["policy"] == "dp" and facts["encoder_mode"] == "end_to_end"
+    assert facts["trainable_parameters"] == facts["parameters"] and facts["steps"] == 3
+    pred = dp_model.DPPredictor(ckpt)
+    assert pred.config["views"] == ["front"] and pred.config["cues"] == []
+    p = pred.checkpoint["probe"]
+    cur = dp_model.frame_features(pred.model, p["views"], p["rays"], p["state"], pred.stats)
+    assert np.array_equal(pred.predict(cur, cur, [0] * len(cur)), p["actions"])
+    with h5py.File(demos, "r") as f:
+        message = observation(f["data/demo_0/obs"], 0)
+    with policy_server("--policy", "dp", "--checkpoint", ckpt) as url:
+        meta, replies = query(url, [message])
+    assert meta["dp_config"]["encoder_mode"] == "end_to_end"
+    assert replies[0]["actions"].shape == (8, 7) and np.isfinite(replies[0]["actions"]).all()
+
+
+BATCH_ACTION_TOL = 1e-5  # harness units: one batched forward against single ones (kernel blocking)
+
+
+def test_infer_batch_keeps_one_history_per_entry(demos, bc_encoder, tmp_path):
+    import argparse
+    from axisbench import serve_policy
+    ckpt = tmp_path / "dp.pt"
+    train_dp(demos, bc_encoder, ckpt, 5)
+    args = argparse.Namespace(checkpoint=str(ckpt), threads=1, action_dim=7, chunk=None)
+    with h5py.File(demos, "r") as f:
+        a = [observation(f["data/demo_0/obs"], t) for t in (0, 8, 16)]
+        b = [observation(f["data/demo_3/obs"], t) for t in (0, 8, 16)]
+    batched = serve_policy.DPPolicy(args)
+    together = [batched.infer_batch([x, y]) for x, y in zip(a, b)]
+    alone = []
+    for episode in (a, b):
+        single = serve_policy.DPPolicy(args)
+        alone.append([single.infer(x)["actions"] for x in episode])
+    for t in range(3):
+        for entry in (0, 1):
+            np.testing.assert_allclose(together[t][entry]["actions"], alone[entry][t],
+                                       atol=BATCH_ACTION_TOL)
+    assert batched.stats()["episodes_seen"] == 2 and batched.stats()["queries"] == 6
+    # Entry 1 of the second batch used entry 1's first frame, not entry 0's.
+    assert not np.allclose(alone[0][1], alone[1][1], atol=1e-3)
