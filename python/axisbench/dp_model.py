@@ -465,11 +465,13 @@ def load_frozen_encoders(model: DPNet, bc_ckpt: dict):
         p.requires_grad_(False)
 
 
-def train(args, config, data, random_shift, chunk_targets, log=print):
+def train(args, config, data, random_shift, chunk_targets, log=print, snapshot=None):
     """Trains a DP on `data` (train_bc.load_demos) -> (checkpoint dict, facts dict). `args`:
     train_bc's (steps, warmup, batch_size, lr, weight_decay, shift, seed, encoder_source: the
     frozen encoders' BC checkpoint or None); random_shift and chunk_targets: the trainer's image
-    augmentation and action windows, shared with BC."""
+    augmentation and action windows, shared with BC. After each step k in args.snapshots,
+    snapshot(k, checkpoint dict, facts dict) gets the EMA weights of that moment (the learning
+    rate still on the schedule of all args.steps)."""
     stats = normalisation(data)
     n = len(data["actions"])
     targets = chunk_targets(data["actions"], data["demo"], data["step"], config["horizon"])
@@ -523,6 +525,26 @@ def train(args, config, data, random_shift, chunk_targets, log=print):
         f = torch.cat([model.image_features(views), state_t[both]], dim=1)
         return f[:len(idx)], f[len(idx):]
 
+    def finish(k):
+        """The checkpoint and facts of the EMA weights after k steps."""
+        train_s = time.monotonic() - start
+        net = copy.deepcopy(ema.model).eval()
+        probe_idx = np.arange(min(2, n))
+        probe_views = [v[probe_idx] for v in data["views"]]
+        probe_rays = [None if r is None else r[probe_idx] for r in data["rays"]]
+        probe_state = data["state"][probe_idx]
+        cur = frame_features(net, probe_views, probe_rays, probe_state, stats)
+        probe = {"views": probe_views, "rays": probe_rays, "state": probe_state,
+                 "actions": sample_actions(net, schedule, conditioning(cur, cur),
+                                           [0] * len(probe_idx), stats)}
+        facts = {"steps": k, "scheduled_steps": steps, "warmup": warmup,
+                 "final_loss": loss_value, "train_s": train_s,
+                 "samples_per_s": k * args.batch_size / train_s, "feature_cache_s": cache_s,
+                 "parameters": params, "trainable_parameters": sum(p.numel() for p in trainable),
+                 "encoder_mode": config["encoder_mode"], "ema_updates": ema.updates}
+        return make_checkpoint(net, stats, {"probe": probe}), facts
+
+    snapshots = set(getattr(args, "snapshots", None) or [])
     start = time.monotonic()
     order, pos = order_rng.permutation(n), 0
     total, count, loss_value = 0.0, 0, float("nan")
@@ -553,20 +575,7 @@ def train(args, config, data, random_shift, chunk_targets, log=print):
             log(f"train_bc: dp: step {k + 1}/{steps} loss {loss_value:.4f} "
                 f"lr {sched.get_last_lr()[0]:.2e} {rate:.0f} samples/s")
             total, count = 0.0, 0
-    train_s = time.monotonic() - start
-    samples_per_s = steps * args.batch_size / train_s
+        if k + 1 in snapshots and snapshot is not None:
+            snapshot(k + 1, *finish(k + 1))
+    return finish(steps)
 
-    net = ema.model.eval()
-    probe_idx = np.arange(min(2, n))
-    probe_views = [v[probe_idx] for v in data["views"]]
-    probe_rays = [None if r is None else r[probe_idx] for r in data["rays"]]
-    probe_state = data["state"][probe_idx]
-    cur = frame_features(net, probe_views, probe_rays, probe_state, stats)
-    probe = {"views": probe_views, "rays": probe_rays, "state": probe_state,
-             "actions": sample_actions(net, schedule, conditioning(cur, cur),
-                                       [0] * len(probe_idx), stats)}
-    facts = {"steps": steps, "warmup": warmup, "final_loss": loss_value, "train_s": train_s,
-             "samples_per_s": samples_per_s, "feature_cache_s": cache_s, "parameters": params,
-             "trainable_parameters": sum(p.numel() for p in trainable),
-             "encoder_mode": config["encoder_mode"], "ema_updates": ema.updates}
-    return make_checkpoint(net, stats, {"probe": probe}), facts

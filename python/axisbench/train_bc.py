@@ -220,6 +220,9 @@ def parse_args(argv=None):
     dp = p.add_argument_group("Diffusion Policy (--policy dp)")
     dp.add_argument("--steps", type=int, default=None,
                     help="gradient steps (default: --epochs passes over the samples)")
+    dp.add_argument("--snapshots", default="", metavar="K[,K...]",
+                    help="also write the EMA weights after each of these steps, as "
+                         "OUT_step<K>.pt (one run's learning curve)")
     dp.add_argument("--warmup", type=int, default=500,
                     help="learning-rate warm-up steps (at most a tenth of --steps)")
     dp.add_argument("--horizon", type=int, default=None, help="actions predicted (16)")
@@ -247,6 +250,13 @@ def parse_args(argv=None):
         p.error("--chunk: a dp predicts --horizon actions and replies with --n-action-steps")
     if args.steps is not None and args.steps < 1:
         p.error("--steps must be at least 1")
+    try:
+        args.snapshots = sorted({int(k) for k in args.snapshots.split(",") if k})
+    except ValueError:
+        p.error(f"--snapshots {args.snapshots!r}: comma-separated step counts")
+    if args.snapshots and (args.policy != "dp" or args.snapshots[0] < 1 or
+                           (args.steps is not None and args.snapshots[-1] >= args.steps)):
+        p.error("--snapshots: dp step counts between 1 and --steps - 1")
     if args.down_dims is not None:
         args.down_dims = [int(c) for c in args.down_dims.split(",")]
     args.encoder_source = None
@@ -396,39 +406,61 @@ def main(argv=None):
           f"{' (frozen: ' + args.encoder_path + ')' if args.encoder_source else ''}, loaded in "
           f"{load_s:.1f} s", flush=True)
 
-    if args.policy == "dp":
-        if args.steps is None:
-            args.steps = args.epochs * ((n + args.batch_size - 1) // args.batch_size)
-        ckpt, facts = dp_model.train(args, config, data, random_shift, chunk_targets,
-                                     log=lambda line: print(line, flush=True))
+    def provenance(facts):
+        info = {"policy": args.policy, "demos_file": os.path.abspath(args.demos),
+                "demos": data["demos"], "samples": n, "batch_size": args.batch_size,
+                "lr": args.lr, "weight_decay": args.weight_decay, "shift": args.shift,
+                "seed": args.seed, **facts,
+                "torch": torch.__version__, "threads": args.threads,
+                "numerics": numerics.provenance()}
+        if args.encoder_source:
+            info["encoder_source"] = args.encoder_path
+        return info
+
+    def write(out, ckpt, facts):
         if args.encoder_source:
             ckpt["encoder_source"] = {"checkpoint": args.encoder_path,
                                       "train": args.encoder_source.get("train", {})}
+        ckpt["train"] = provenance(facts)
+        write_checkpoint(out, ckpt)
+        return ckpt["train"]
+
+    out = pathlib.Path(args.out)
+    if args.policy == "dp":
+        if args.steps is None:
+            args.steps = args.epochs * ((n + args.batch_size - 1) // args.batch_size)
+        ckpt, facts = dp_model.train(
+            args, config, data, random_shift, chunk_targets,
+            log=lambda line: print(line, flush=True),
+            snapshot=lambda k, c, f: write(snapshot_path(out, k), c, f))
     else:
         ckpt, facts = train_bc(args, config, data)
-    train_info = {"policy": args.policy, "demos_file": os.path.abspath(args.demos),
-                  "demos": data["demos"], "samples": n, "batch_size": args.batch_size,
-                  "lr": args.lr, "weight_decay": args.weight_decay, "shift": args.shift,
-                  "seed": args.seed, **facts,
-                  "torch": torch.__version__, "threads": args.threads,
-                  "numerics": numerics.provenance()}
-    if args.encoder_source:
-        train_info["encoder_source"] = args.encoder_path
-    ckpt["train"] = train_info
-    out = pathlib.Path(args.out)
+    train_info = write(out, ckpt, facts)
+    length = (f"{args.steps} steps" if args.policy == "dp" else f"{args.epochs} epochs")
+    print(f"train_bc: {train_info['parameters']} parameters, {length} in "
+          f"{train_info['train_s']:.1f} s, {train_info['samples_per_s']:.0f} training samples/s, "
+          f"final loss {train_info['final_loss']:.4f} -> {out}", flush=True)
+
+
+def snapshot_path(out, step) -> pathlib.Path:
+    """Where --snapshots K writes the checkpoint of step K: model.pt -> model_step1000.pt."""
+    out = pathlib.Path(out)
+    return out.with_name(f"{out.stem}_step{step}{out.suffix}")
+
+
+def write_checkpoint(out, ckpt):
+    """torch.save of ckpt at `out` and its "train" facts as JSON beside it (facts_path), each
+    written under a temporary name first."""
+    out = pathlib.Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(out.name + ".tmp")
     torch.save(ckpt, str(tmp))
     tmp.replace(out)
     # The same facts as JSON beside the checkpoint, for tools without torch (the study runner).
-    facts = {k: v for k, v in train_info.items() if k != "demos_file"}
+    facts = {k: v for k, v in ckpt["train"].items() if k != "demos_file"}
     tmp = facts_path(out).with_name(facts_path(out).name + ".tmp")
     tmp.write_text(json.dumps(facts, indent=1) + "\n")
     tmp.replace(facts_path(out))
-    length = (f"{args.steps} steps" if args.policy == "dp" else f"{args.epochs} epochs")
-    print(f"train_bc: {train_info['parameters']} parameters, {length} in "
-          f"{train_info['train_s']:.1f} s, {train_info['samples_per_s']:.0f} training samples/s, "
-          f"final loss {train_info['final_loss']:.4f} -> {out}", flush=True)
 
 
 if __name__ == "__main__":

@@ -174,10 +174,10 @@ def bc_encoder(demos):
     return path
 
 
-def train_dp(demos, bc, out, steps, seed=1):
+def train_dp(demos, bc, out, steps, seed=1, *extra):
     return run([PY, SCRIPTS / "train_bc.py", demos, "--out", out, "--policy", "dp",
                 "--encoder", f"frozen:{bc}", "--steps", steps, "--batch-size", 32,
-                "--down-dims", "16,32", "--lr", 3e-3, "--seed", seed, "--threads", 1])
+                "--down-dims", "16,32", "--lr", 3e-3, "--seed", seed, "--threads", 1, *extra])
 
 
 @pytest.fixture(scope="module")
@@ -265,14 +265,19 @@ def test_served_dp_replays_the_ten_demonstrations_it_overfitted(demos, overfit):
 def test_same_seed_same_checkpoint_and_actions_new_episode_by_step_or_start_pose(demos,
                                                                                  bc_encoder):
     a, b, c = (demos.parent / f"seed_{x}.pt" for x in ("a", "b", "c"))
-    train_dp(demos, bc_encoder, a, 20, seed=5)
-    train_dp(demos, bc_encoder, b, 20, seed=5)
-    train_dp(demos, bc_encoder, c, 20, seed=6)
+    train_dp(demos, bc_encoder, a, 20, 5, "--snapshots", "10")
+    train_dp(demos, bc_encoder, b, 20, 5)
+    train_dp(demos, bc_encoder, c, 20, 6)
     sa, sb, sc = (torch.load(str(p), map_location="cpu") for p in (a, b, c))
     assert sa["state_dict"].keys() == sb["state_dict"].keys()
-    for k in sa["state_dict"]:
+    for k in sa["state_dict"]:  # (writing a snapshot on the way changes nothing)
         assert torch.equal(sa["state_dict"][k], sb["state_dict"][k]), k
     assert np.array_equal(sa["probe"]["actions"], sb["probe"]["actions"])
+    snap = torch.load(str(a.with_name("seed_a_step10.pt")), map_location="cpu")
+    assert snap["train"]["steps"] == 10 and snap["train"]["scheduled_steps"] == 20
+    assert json.loads(a.with_name("seed_a_step10.json").read_text())["steps"] == 10
+    assert any(not torch.equal(snap["state_dict"][k], sa["state_dict"][k])
+               for k in sa["state_dict"] if k.startswith("unet."))
     # Another seed, other weights (the U-Net's; the frozen encoders are the BC's in both).
     unet = [k for k in sa["state_dict"] if k.startswith("unet.")]
     assert any(not torch.equal(sa["state_dict"][k], sc["state_dict"][k]) for k in unet)

@@ -376,3 +376,39 @@ def test_viewpoint_quick_run_has_the_angle_table_with_the_bowl_in_distribution(q
         row = next(r for r in rows[2:] if r[0] == entry["label"])
         mean = statistics.fmean(entry["pooled"]["azimuths"][a]["success_rate"] for a in angles)
         assert row[-1] == f"{100 * mean:.1f}%"
+
+
+def test_dp_snapshots_of_one_run_are_evaluated_as_variants(tmp_path):
+    """A DP variant writing snapshots, two variants evaluated on them (snapshot_of): one
+    training stage, one evaluation each, each on its own checkpoint."""
+    spec = json.loads((ROOT / "experiments" / "dp_curve.json").read_text())
+    spec["name"] = "snap"
+    spec["datasets"]["pick_place_bowl"].update(episodes=1, workers=1)
+    spec["train"].update(image_size=24, batch_size=16, down_dims=[16, 32],
+                         frozen_encoder={"image_size": 24, "epochs": 1, "chunk": 8})
+    spec["variants"] = [
+        {"name": "s2", "views": ["front"], "train": {"steps": 2, "snapshot_of": "s4"}},
+        {"name": "s4", "views": ["front"], "train": {"steps": 4, "snapshots": [2]}}]
+    spec["evals"][0]["overrides"].update(repeats=1, max_steps=4)
+    spec["plots"] = []
+    study = tmp_path / "snap.json"
+    study.write_text(json.dumps(spec))
+    proc = subprocess.run(["/usr/bin/python3", str(RUN), str(study), "--out", str(tmp_path / "out"),
+                           "--cache", str(tmp_path / "cache"), "--binary", BINARY],
+                          capture_output=True, text=True, timeout=RUN_TIMEOUT_S,
+                          env={**os.environ, "AXISBENCH_ROOT": str(ROOT)})
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    stages = json.loads((tmp_path / "out" / "stages.json").read_text())
+    assert sorted(s["name"] for s in stages if s["kind"] == "models") == [
+        "train s4 encoder (bc) seed 0", "train s4 seed 0"]
+    served = {json.loads(p.read_text())["name"]: json.loads(p.read_text())["model_file"]
+              for p in (tmp_path / "cache" / "runs").glob("*/done.json")}
+    assert served == {"eval train_dist s2 seed 0": "model_step2.pt",
+                      "eval train_dist s4 seed 0": "model.pt"}
+    # A snapshot the run does not write is named.
+    spec["variants"][0]["train"]["steps"] = 3
+    study.write_text(json.dumps(spec))
+    proc = subprocess.run(["/usr/bin/python3", str(RUN), str(study), "--dry-run", "--binary",
+                           BINARY], capture_output=True, text=True, timeout=60,
+                          env={**os.environ, "AXISBENCH_ROOT": str(ROOT)})
+    assert proc.returncode == 2 and "'s4' writes no snapshot at step 3" in proc.stderr

@@ -131,9 +131,12 @@ class Runner:
             k = study_mod.key("dataset", recipe, study_mod.file_digest(recipe["task"]), self.harness)
             self.datasets[name] = self.add("demos", f"demos {name} ({recipe['episodes']} episodes)",
                                            k, self.make_demos, {"dataset": name, "recipe": recipe})
+        self.snapshot_steps = {}  # (variant, seed) -> the step of the snapshot it evaluates
         for v in st["variants"]:
             for seed in st["seeds"]:
                 ds = self.datasets[v["dataset"]]
+                if "snapshot_of" in v:
+                    continue
                 if v["train"].get("policy", "bc") == "dp":
                     self.models[(v["name"], seed)] = self.plan_dp(v, seed, ds)
                     continue
@@ -142,6 +145,12 @@ class Runner:
                 self.models[(v["name"], seed)] = self.add(
                     "models", f"train {v['name']} seed {seed}", k, self.train,
                     {"variant": v["name"], "seed": seed, "dataset": ds.key})
+        for v in (v for v in st["variants"] if "snapshot_of" in v):
+            of = next(x for x in st["variants"] if x["name"] == v["snapshot_of"])
+            for seed in st["seeds"]:
+                self.models[(v["name"], seed)] = self.models[(of["name"], seed)]
+                if v["train"]["steps"] < of["train"]["steps"]:
+                    self.snapshot_steps[(v["name"], seed)] = v["train"]["steps"]
         for e in st["evals"]:
             for v in st["variants"]:
                 if v["name"] not in e["variants"]:
@@ -150,8 +159,10 @@ class Runner:
                 task = st["datasets"][v["dataset"]]["task"]
                 for seed in st["seeds"]:
                     m = self.models[(v["name"], seed)]
+                    snap = self.snapshot_steps.get((v["name"], seed))
                     k = study_mod.key("run", m.key, sweep, study_mod.file_digest(task),
-                                      self.harness, self.server_digest)
+                                      self.harness, self.server_digest,
+                                      *([("snapshot", snap)] if snap else []))
                     self.runs[(e["name"], v["name"], seed)] = self.add(
                         "runs", f"eval {e['name']} {v['name']} seed {seed}", k, self.evaluate,
                         {"eval": e["name"], "variant": v["name"], "seed": seed, "model": m.key,
@@ -185,6 +196,13 @@ class Runner:
                         {"variant": v["name"], "seed": seed, "dataset": ds.key,
                          "encoder": encoder and encoder.key})
 
+    def model_path(self, variant, seed):
+        """The checkpoint a variant's evaluation serves: its model, or a snapshot of another's
+        (train_bc.snapshot_path's name)."""
+        d = self.models[(variant, seed)].dir
+        step = self.snapshot_steps.get((variant, seed))
+        return d / (f"model_step{step}.pt" if step else "model.pt")
+
     @staticmethod
     def sweep_for(e, v):
         return study_mod.deep_merge(e["sweep_json"], v["sweep"])
@@ -213,6 +231,11 @@ class Runner:
         if v["cues"]:
             cmd += ["--cues", ",".join(v["cues"])]
         settings = dict(stage.meta.get("settings", v["train"]))  # a DP's encoder: its BC's
+        if "snapshots" in settings:  # (--quick trains fewer steps than the snapshots')
+            settings["snapshots"] = [k for k in settings["snapshots"]
+                                     if k < settings.get("steps", 0)]
+            if not settings["snapshots"]:
+                del settings["snapshots"]
         if settings.pop("frozen_encoder", None) is not None:
             cmd += ["--encoder", f"frozen:{self.cache / 'models' / stage.meta['encoder']}"
                                  f"/model.pt"]
@@ -233,7 +256,7 @@ class Runner:
             v = next(x for x in self.study["variants"] if x["name"] == m["variant"])
             cues = v["cues"]
             server_args = ["--policy", v["train"].get("policy", "bc"), "--checkpoint",
-                           str(self.models[(m["variant"], m["seed"])].dir / "model.pt")]
+                           str(self.model_path(m["variant"], m["seed"]))]
         serve_log, stats = stage.dir / "serve.log", stage.dir / "serve.json"
         serve_log.unlink(missing_ok=True)
         try:
@@ -245,7 +268,9 @@ class Runner:
                         "--policy", server.url, "--out", stage.dir / "run",
                         "--workers", self.workers, "--quiet"] +
                        (["--cues", ",".join(cues)] if cues else []), stage.dir / "log.txt")
-        return {"serve": summarize.serve_facts(json.loads(stats.read_text()))}
+        served = {} if m["seed"] is None else \
+            {"model_file": self.model_path(m["variant"], m["seed"]).name}
+        return {"serve": summarize.serve_facts(json.loads(stats.read_text())), **served}
 
     # ---- execution ----
     def execute(self, dry_run=False):

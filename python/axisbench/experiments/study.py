@@ -27,8 +27,11 @@ TRAIN_KEYS = {"epochs", "image_size", "batch_size", "lr", "weight_decay", "chunk
               "hidden", "shift", "encoder", "ray_fusion", "threads"}
 # Diffusion Policy (train_bc.py --policy dp): its options, and `frozen_encoder`, the BC training
 # settings of the model whose encoders it freezes (the runner trains that model first).
+# `snapshots` (step counts) writes a run's EMA weights along the way; a variant with
+# `snapshot_of: V` trains nothing and is evaluated on V's snapshot at its own `steps`.
 DP_TRAIN_KEYS = {"policy", "steps", "warmup", "horizon", "n_action_steps", "obs_stride",
-                 "down_dims", "train_timesteps", "inference_steps", "frozen_encoder"}
+                 "down_dims", "train_timesteps", "inference_steps", "frozen_encoder",
+                 "snapshots", "snapshot_of"}
 POLICIES = ("bc", "dp")
 VARIANT_KEYS = {"name", "label", "dataset", "views", "cues", "train", "sweep"}
 EVAL_KEYS = {"name", "label", "sweep", "overrides", "variants"}
@@ -166,6 +169,8 @@ def load_study(path, quick=False, only_tasks=None):
         v["train"] = train
         _check_policy(train, f"{where}.train", quick, study["quick"].get("train", {}))
 
+    _check_snapshots(study, w)
+
     if not isinstance(study["evals"], list) or not study["evals"]:
         raise StudyError(f"{w}: evals: expected a non-empty list")
     for i, e in enumerate(study["evals"]):
@@ -255,6 +260,32 @@ def _check_policy(train, where, quick, quick_train):
         if quick:
             train["frozen_encoder"] = deep_merge(
                 frozen, {k: v for k, v in quick_train.items() if k in TRAIN_KEYS})
+
+
+def _check_snapshots(study, w):
+    """Each `snapshot_of` names a DP variant (of the same task) with the same views and cues that
+    trains itself and writes a snapshot at this variant's `steps`, or has no more steps."""
+    by_name = {v["name"]: v for v in study["variants"]}
+    for v in study["variants"]:
+        of = v["train"].get("snapshot_of")
+        if of is None:
+            continue
+        where = f"{w}: variants.{v['name']}.train.snapshot_of"
+        if "task_name" in v:
+            of = f"{v['task_name']}{TASK_SEP}{of}"
+        target = by_name.get(of)
+        if target is None or target["train"].get("policy") != "dp" or \
+                "snapshot_of" in target["train"]:
+            raise StudyError(f"{where}: no DP variant '{of}' that trains itself")
+        if (target["views"], target["cues"], target["dataset"]) != \
+                (v["views"], v["cues"], v["dataset"]):
+            raise StudyError(f"{where}: '{of}' has other views, cues or data")
+        step, last = v["train"].get("steps"), target["train"].get("steps")
+        if not isinstance(step, int) or not isinstance(last, int):
+            raise StudyError(f"{where}: both variants need an integer 'steps'")
+        if step < last and step not in target["train"].get("snapshots", []):
+            raise StudyError(f"{where}: '{of}' writes no snapshot at step {step}")
+        v["snapshot_of"] = of
 
 
 def _cross_tasks(study, w):
