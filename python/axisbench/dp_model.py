@@ -6,8 +6,9 @@ Observation and action. Each query sees an observation horizon of `obs_horizon` 
 current observation and the one `obs_stride` control steps before it (the harness sends one
 observation per query and executes the first `n_action_steps` (8) actions of the reply before
 it asks again, so the server's previous observation is `n_action_steps` steps old; training
-pairs frames exactly that far apart; on an episode's first query, and in training for its first
-frames, the current frame is repeated). Per frame: each view's image features from
+pairs frames exactly that far apart; on an episode's first query the current frame is repeated,
+and in training a frame fewer than `obs_stride` steps into its demonstration is paired with the
+demonstration's first). Per frame: each view's image features from
 bc_model.ViewEncoder (the BC network's encoder: cues as extra first-convolution channels, rays
 through the ray encoder, exactly as BC) and the proprioception (bc_model.state_features: TCP
 position, two rotation-matrix columns, fingers), normalised to [-1, 1]. The network predicts
@@ -20,7 +21,10 @@ Network: a 1-D temporal convolutional U-Net over the action sequence (channels `
 each level two residual blocks of Conv1d-GroupNorm-Mish, stride-2 down- and transposed-conv
 up-sampling, skip connections), every residual block conditioned by FiLM (a per-channel scale
 and bias) on the diffusion step's sinusoidal embedding and the observation features of both
-frames.
+frames. The widths default to (32, 64, 128), an eighth of Chi et al.'s (256, 512,
+1024): on this 2-core CPU one training step at batch 64 cost 0.18 s at (32, 64, 128) and 0.47 s
+at (64, 128, 256) (one thread, the machine under load), and a query's ten U-Net passes 9 and 23
+ms.
 
 Diffusion: DDPM training with `train_timesteps` (100) steps of the squared-cosine schedule
 (Nichol and Dhariwal 2021, betas capped at 0.999), the network predicting the noise; EMA of the
