@@ -543,12 +543,13 @@ def train(args, config, data, random_shift, chunk_targets, log=print, snapshot=N
                                            [0] * len(probe_idx), stats)}
         facts = {"steps": k, "scheduled_steps": steps, "warmup": warmup,
                  "final_loss": loss_value, "train_s": train_s,
-                 "samples_per_s": k * args.batch_size / train_s, "feature_cache_s": cache_s,
+                 "samples_per_s": seen[0] / train_s, "feature_cache_s": cache_s,
                  "parameters": params, "trainable_parameters": sum(p.numel() for p in trainable),
                  "encoder_mode": config["encoder_mode"], "ema_updates": ema.updates}
         return make_checkpoint(net, stats, {"probe": probe}), facts
 
     snapshots = set(getattr(args, "snapshots", None) or [])
+    seen = [0]  # samples through the network so far
     start = time.monotonic()
     order, pos = order_rng.permutation(n), 0
     total, count, loss_value = 0.0, 0, float("nan")
@@ -573,9 +574,10 @@ def train(args, config, data, random_shift, chunk_targets, log=print, snapshot=N
         ema.update(model)
         total += loss.item() * len(idx)
         count += len(idx)
+        seen[0] += len(idx)
         if (k + 1) % log_every == 0 or k + 1 == steps:
             loss_value = total / count  # the mean since the last line
-            rate = (k + 1) * args.batch_size / (time.monotonic() - start)
+            rate = seen[0] / (time.monotonic() - start)
             log(f"train_bc: dp: step {k + 1}/{steps} loss {loss_value:.4f} "
                 f"lr {sched.get_last_lr()[0]:.2e} {rate:.0f} samples/s")
             total, count = 0.0, 0
