@@ -83,9 +83,12 @@ void Episode::Advance() {
 policy::Observation Episode::TakeObservation() {
   AXB_CHECK(phase_ == Phase::kNeedsQuery, "Episode::TakeObservation outside a query");
   const State& s = *s_;
-  return s.options.render && s.options.build_observation
-             ? s.observer->ToPolicyObservation(*s.frame, *s.world)
-             : policy::Observation{};
+  if (!s.options.render || !s.options.build_observation) return {};
+  policy::Observation obs = s.observer->ToPolicyObservation(*s.frame, *s.world);
+  const ObservationConfig& keys = s.observer->config();
+  obs[keys.step_key] = stats_.steps;
+  if (s.options.episode_id >= 0) obs[keys.episode_key] = s.options.episode_id;
+  return obs;
 }
 
 void Episode::Deliver(const policy::ActionChunk& chunk, double latency_ms) {

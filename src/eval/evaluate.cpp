@@ -280,7 +280,9 @@ WorkerResult RunWorker(const EvalOptions& o, const task::TaskSpec& task, const S
     }
     // A policy shared by a batch is not reset: those over the wire keep no episode state.
     if (g.slots.size() == 1) g.policy->Reset();
-    slot.episode.emplace(*slot.world, *slot.observer, task, eo, std::move(record));
+    EpisodeOptions options = eo;
+    options.episode_id = index;
+    slot.episode.emplace(*slot.world, *slot.observer, task, options, std::move(record));
     return true;
   };
 

@@ -5,6 +5,7 @@
 // RunEpisode drives one to its end with one policy call per query. And the in-process expert
 // policy.
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
@@ -24,6 +25,7 @@ struct EpisodeOptions {
   bool stop_at_success = true;  // end at the first step the success predicate holds
   bool render = true;           // false: frames carry no images (policies that need none)
   bool build_observation = true;  // false: the policy gets an empty map (in-process expert)
+  int64_t episode_id = -1;  // sent as the observation's episode key; -1: not sent
 };
 
 struct EpisodeStats {

@@ -38,6 +38,11 @@ struct ObservationConfig {
   std::string wrist_image_key = "observation/wrist_image";
   std::string state_key = "observation/state";
   std::string joint_key = "observation/joint_position";
+  // Sent by the episode runner with each query: control steps executed so far in the episode
+  // (0: a new episode) and the episode's index in its sweep, so a policy with memory (Diffusion
+  // Policy's observation history) keeps one per episode however requests are batched.
+  std::string step_key = "observation/step";
+  std::string episode_key = "observation/episode";
   // The cues, each sent as <image key>_<name> (e.g. observation/image_axis_cue, uint8 H x W x 3;
   // observation/image_plucker, float32 H x W x 6); nullopt: the task's list.
   std::optional<std::vector<cue::CueSpec>> cue_list;

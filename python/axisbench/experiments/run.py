@@ -47,6 +47,8 @@ TRAIN_SCRIPTS = tuple(PACKAGE + m for m in ("train_bc.py", "bc_model.py", "cue_f
                                             "numerics.py"))
 SERVER_SCRIPTS = tuple(PACKAGE + m for m in ("serve_policy.py", "protocol.py", "bc_model.py",
                                              "cue_format.py", "numerics.py"))
+# Only Diffusion Policy stages depend on dp_model.py: its edits leave BC caches alone.
+DP_SCRIPTS = (PACKAGE + "dp_model.py",)
 DONE = "done.json"
 
 
@@ -109,12 +111,16 @@ class Runner:
         self.harness = study_mod.tree_digest(HARNESS_SOURCES)
         self.train_digest = study_mod.key(*[study_mod.file_digest(p) for p in TRAIN_SCRIPTS])
         self.server_digest = study_mod.key(*[study_mod.file_digest(p) for p in SERVER_SCRIPTS])
+        self.dp_digest = study_mod.key(*[study_mod.file_digest(p) for p in DP_SCRIPTS])
         self.stages = []
         self.datasets, self.models, self.runs = {}, {}, {}
         self.plan()
 
     # ---- the plan: every stage with its key, before anything runs ----
     def add(self, kind, name, key, action, meta):
+        same = next((s for s in self.stages if s.kind == kind and s.key == key), None)
+        if same is not None:  # e.g. a DP's frozen encoder that is also a BC variant
+            return same
         d = self.cache / kind / key
         s = Stage(kind, name, key, d, action, meta)
         self.stages.append(s)
@@ -126,14 +132,26 @@ class Runner:
             k = study_mod.key("dataset", recipe, study_mod.file_digest(recipe["task"]), self.harness)
             self.datasets[name] = self.add("demos", f"demos {name} ({recipe['episodes']} episodes)",
                                            k, self.make_demos, {"dataset": name, "recipe": recipe})
+        self.snapshot_steps = {}  # (variant, seed) -> the step of the snapshot it evaluates
         for v in st["variants"]:
             for seed in st["seeds"]:
                 ds = self.datasets[v["dataset"]]
+                if "snapshot_of" in v:
+                    continue
+                if v["train"].get("policy", "bc") == "dp":
+                    self.models[(v["name"], seed)] = self.plan_dp(v, seed, ds)
+                    continue
                 k = study_mod.key("model", ds.key, v["views"], v["cues"], v["train"], seed,
                                   self.train_digest)
                 self.models[(v["name"], seed)] = self.add(
                     "models", f"train {v['name']} seed {seed}", k, self.train,
                     {"variant": v["name"], "seed": seed, "dataset": ds.key})
+        for v in (v for v in st["variants"] if "snapshot_of" in v):
+            of = next(x for x in st["variants"] if x["name"] == v["snapshot_of"])
+            for seed in st["seeds"]:
+                self.models[(v["name"], seed)] = self.models[(of["name"], seed)]
+                if v["train"]["steps"] < of["train"]["steps"]:
+                    self.snapshot_steps[(v["name"], seed)] = v["train"]["steps"]
         for e in st["evals"]:
             for v in st["variants"]:
                 if v["name"] not in e["variants"]:
@@ -142,8 +160,10 @@ class Runner:
                 task = st["datasets"][v["dataset"]]["task"]
                 for seed in st["seeds"]:
                     m = self.models[(v["name"], seed)]
+                    snap = self.snapshot_steps.get((v["name"], seed))
                     k = study_mod.key("run", m.key, sweep, study_mod.file_digest(task),
-                                      self.harness, self.server_digest)
+                                      self.harness, self.server_digest,
+                                      *([("snapshot", snap)] if snap else []))
                     self.runs[(e["name"], v["name"], seed)] = self.add(
                         "runs", f"eval {e['name']} {v['name']} seed {seed}", k, self.evaluate,
                         {"eval": e["name"], "variant": v["name"], "seed": seed, "model": m.key,
@@ -159,6 +179,30 @@ class Runner:
                     "runs", f"eval {e['name']} {r['name']}", k, self.evaluate,
                     {"eval": e["name"], "variant": r["name"], "seed": None, "server": r["server"],
                      "task": r["task"], "sweep": sweep})
+
+    def plan_dp(self, v, seed, ds):
+        """A Diffusion Policy's stage; with frozen_encoder, first the BC model whose encoders it
+        freezes (keyed as a BC variant with those settings would be, so it is shared)."""
+        encoder = None
+        frozen = v["train"].get("frozen_encoder")
+        if frozen is not None:
+            bk = study_mod.key("model", ds.key, v["views"], v["cues"], frozen, seed,
+                               self.train_digest)
+            encoder = self.add("models", f"train {v['name']} encoder (bc) seed {seed}", bk,
+                               self.train, {"variant": v["name"], "seed": seed,
+                                            "dataset": ds.key, "settings": frozen})
+        k = study_mod.key("model", ds.key, v["views"], v["cues"], v["train"], seed,
+                          self.train_digest, self.dp_digest, encoder and encoder.key)
+        return self.add("models", f"train {v['name']} seed {seed}", k, self.train,
+                        {"variant": v["name"], "seed": seed, "dataset": ds.key,
+                         "encoder": encoder and encoder.key})
+
+    def model_path(self, variant, seed):
+        """The checkpoint a variant's evaluation serves: its model, or a snapshot of another's
+        (train_bc.snapshot_path's name)."""
+        d = self.models[(variant, seed)].dir
+        step = self.snapshot_steps.get((variant, seed))
+        return d / (f"model_step{step}.pt" if step else "model.pt")
 
     @staticmethod
     def sweep_for(e, v):
@@ -187,7 +231,16 @@ class Runner:
                "--views", ",".join(v["views"]), "--cache", self.cache / "preprocessed"]
         if v["cues"]:
             cmd += ["--cues", ",".join(v["cues"])]
-        for k, val in sorted(v["train"].items()):
+        settings = dict(stage.meta.get("settings", v["train"]))  # a DP's encoder: its BC's
+        if "snapshots" in settings:  # (--quick trains fewer steps than the snapshots')
+            settings["snapshots"] = [k for k in settings["snapshots"]
+                                     if k < settings.get("steps", 0)]
+            if not settings["snapshots"]:
+                del settings["snapshots"]
+        if settings.pop("frozen_encoder", None) is not None:
+            cmd += ["--encoder", f"frozen:{self.cache / 'models' / stage.meta['encoder']}"
+                                 f"/model.pt"]
+        for k, val in sorted(settings.items()):
             cmd += ["--" + k.replace("_", "-"),
                     ",".join(map(str, val)) if isinstance(val, list) else val]
         run_logged(cmd, stage.dir / "log.txt")
@@ -201,12 +254,12 @@ class Runner:
         if m["seed"] is None:
             server_args = m["server"]
         else:
-            cues = next(v for v in self.study["variants"] if v["name"] == m["variant"])["cues"]
+            v = next(x for x in self.study["variants"] if x["name"] == m["variant"])
+            cues = v["cues"]
             # One pass per entry: a batch answers as each observation alone, so an outcome does
             # not depend on --batch (and it is not in the stage's key).
-            server_args = ["--policy", "bc", "--checkpoint",
-                           str(self.models[(m["variant"], m["seed"])].dir / "model.pt"),
-                           "--batch-invariant"]
+            server_args = ["--policy", v["train"].get("policy", "bc"), "--checkpoint",
+                           str(self.model_path(m["variant"], m["seed"])), "--batch-invariant"]
         if self.batch > 1:
             server_args = server_args + ["--max-batch", str(self.batch)]
         serve_log, stats = stage.dir / "serve.log", stage.dir / "serve.json"
@@ -220,7 +273,9 @@ class Runner:
                         "--policy", server.url, "--out", stage.dir / "run",
                         "--workers", self.workers, "--batch", self.batch, "--quiet"] +
                        (["--cues", ",".join(cues)] if cues else []), stage.dir / "log.txt")
-        return {"serve": summarize.serve_facts(json.loads(stats.read_text()))}
+        served = {} if m["seed"] is None else \
+            {"model_file": self.model_path(m["variant"], m["seed"]).name}
+        return {"serve": summarize.serve_facts(json.loads(stats.read_text())), **served}
 
     # ---- execution ----
     def execute(self, dry_run=False):

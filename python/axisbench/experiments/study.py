@@ -25,6 +25,14 @@ SPLITS = ("in_distribution", "novel", "novel_interior", "novel_exterior", "overa
 DATASET_KEYS = {"task", "episodes", "seed", "azimuths", "cues", "workers"}
 TRAIN_KEYS = {"epochs", "image_size", "batch_size", "lr", "weight_decay", "chunk", "channels",
               "hidden", "shift", "encoder", "ray_fusion", "threads"}
+# Diffusion Policy (train_bc.py --policy dp): its options, and `frozen_encoder`, the BC training
+# settings of the model whose encoders it freezes (the runner trains that model first).
+# `snapshots` (step counts) writes a run's EMA weights along the way; a variant with
+# `snapshot_of: V` trains nothing and is evaluated on V's snapshot at its own `steps`.
+DP_TRAIN_KEYS = {"policy", "steps", "warmup", "horizon", "n_action_steps", "obs_stride",
+                 "down_dims", "train_timesteps", "inference_steps", "frozen_encoder",
+                 "snapshots", "snapshot_of"}
+POLICIES = ("bc", "dp")
 VARIANT_KEYS = {"name", "label", "dataset", "views", "cues", "train", "sweep"}
 EVAL_KEYS = {"name", "label", "sweep", "overrides", "variants"}
 REFERENCE_KEYS = {"name", "label", "server", "privileged", "evals", "task"}
@@ -93,9 +101,9 @@ def load_study(path, quick=False, only_tasks=None):
     study.setdefault("references", [])
     study.setdefault("compare", [])
     study.setdefault("quick", {})
-    _check_keys(study["train"], TRAIN_KEYS, f"{w}: train")
+    _check_keys(study["train"], TRAIN_KEYS | DP_TRAIN_KEYS, f"{w}: train")
     _check_keys(study["quick"], QUICK_KEYS, f"{w}: quick")
-    _check_keys(study["quick"].get("train", {}), TRAIN_KEYS, f"{w}: quick.train")
+    _check_keys(study["quick"].get("train", {}), TRAIN_KEYS | DP_TRAIN_KEYS, f"{w}: quick.train")
     _check_keys(study["quick"].get("datasets", {}), DATASET_KEYS, f"{w}: quick.datasets")
 
     if only_tasks is not None:
@@ -154,11 +162,14 @@ def load_study(path, quick=False, only_tasks=None):
             raise StudyError(f"{where}.views: a non-empty subset of {', '.join(VIEWS)}")
         if not isinstance(v["cues"], list) or not all(isinstance(c, str) for c in v["cues"]):
             raise StudyError(f"{where}.cues: expected a list of cue names")
-        _check_keys(v.get("train", {}), TRAIN_KEYS, f"{where}.train")
+        _check_keys(v.get("train", {}), TRAIN_KEYS | DP_TRAIN_KEYS, f"{where}.train")
         train = deep_merge(study["train"], v.get("train", {}))
         if quick:
             train = deep_merge(train, study["quick"].get("train", {}))
         v["train"] = train
+        _check_policy(train, f"{where}.train", quick, study["quick"].get("train", {}))
+
+    _check_snapshots(study, w)
 
     if not isinstance(study["evals"], list) or not study["evals"]:
         raise StudyError(f"{w}: evals: expected a non-empty list")
@@ -234,6 +245,49 @@ def load_study(path, quick=False, only_tasks=None):
     return study
 
 
+def _check_policy(train, where, quick, quick_train):
+    """A variant's resolved training settings: the policy, and a DP's frozen encoder's BC
+    settings (with --quick the quick patch's BC keys apply to them as well)."""
+    policy = train.get("policy", "bc")
+    if policy not in POLICIES:
+        raise StudyError(f"{where}.policy: {policy!r} is not one of {', '.join(POLICIES)}")
+    dp_only = sorted(k for k in DP_TRAIN_KEYS - {"policy"} if k in train)
+    if policy == "bc" and dp_only:
+        raise StudyError(f"{where}.{dp_only[0]}: a Diffusion Policy key (set policy: dp)")
+    frozen = train.get("frozen_encoder")
+    if frozen is not None:
+        _check_keys(frozen, TRAIN_KEYS, f"{where}.frozen_encoder")
+        if quick:
+            train["frozen_encoder"] = deep_merge(
+                frozen, {k: v for k, v in quick_train.items() if k in TRAIN_KEYS})
+
+
+def _check_snapshots(study, w):
+    """Each `snapshot_of` names a DP variant (of the same task) with the same views and cues that
+    trains itself and writes a snapshot at this variant's `steps`, or has no more steps."""
+    by_name = {v["name"]: v for v in study["variants"]}
+    for v in study["variants"]:
+        of = v["train"].get("snapshot_of")
+        if of is None:
+            continue
+        where = f"{w}: variants.{v['name']}.train.snapshot_of"
+        if "task_name" in v:
+            of = f"{v['task_name']}{TASK_SEP}{of}"
+        target = by_name.get(of)
+        if target is None or target["train"].get("policy") != "dp" or \
+                "snapshot_of" in target["train"]:
+            raise StudyError(f"{where}: no DP variant '{of}' that trains itself")
+        if (target["views"], target["cues"], target["dataset"]) != \
+                (v["views"], v["cues"], v["dataset"]):
+            raise StudyError(f"{where}: '{of}' has other views, cues or data")
+        step, last = v["train"].get("steps"), target["train"].get("steps")
+        if not isinstance(step, int) or not isinstance(last, int):
+            raise StudyError(f"{where}: both variants need an integer 'steps'")
+        if step < last and step not in target["train"].get("snapshots", []):
+            raise StudyError(f"{where}: '{of}' writes no snapshot at step {step}")
+        v["snapshot_of"] = of
+
+
 def _cross_tasks(study, w):
     """The variants crossed with the study's tasks (validated): "task-variant" for each task, in
     task order, each variant after the other within a task."""
@@ -252,7 +306,7 @@ def _cross_tasks(study, w):
         spec.setdefault("note", "")
         if spec["dataset"] not in study["datasets"]:
             raise StudyError(f"{where}.dataset: no dataset named '{spec['dataset']}'")
-        _check_keys(spec["train"], TRAIN_KEYS, f"{where}.train")
+        _check_keys(spec["train"], TRAIN_KEYS | DP_TRAIN_KEYS, f"{where}.train")
         if not isinstance(spec["sweep"], dict):
             raise StudyError(f"{where}.sweep: expected an object merged into the sweep")
         for v in study["variants"]:
