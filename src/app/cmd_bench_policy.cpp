@@ -128,7 +128,9 @@ void RegisterBenchBatch(CLI::App& bench) {
                      {"control_steps_per_s", row.control_steps_per_s},
                      {"speedup_vs_batch_1", b > 0 ? row.episodes_per_min / b : 0.0},
                      {"seconds", {{"advance", row.advance_s}, {"observation", row.observation_s},
-                                  {"submit", row.submit_s}, {"collect", row.collect_s}}}});
+                                  {"submit", row.submit_s}, {"collect", row.collect_s},
+                                  {"worker_cpu", row.worker_cpu_s},
+                                  {"server_cpu", row.server_cpu_s}}}});
     }
     if (*json) {
       std::cout << nlohmann::json({{"benchmark", "batch"},
@@ -144,16 +146,17 @@ void RegisterBenchBatch(CLI::App& bench) {
     std::printf("batch benchmark (%s, %d episodes x %d steps a row, both views + cues)\n",
                 o->task.c_str(), o->episodes, o->max_steps);
     std::printf("  %-17s %7s %5s %12s %8s   per control step, ms: %s\n", "server", "workers",
-                "batch", "episodes/min", "speedup", "step+render  obs  send  wait");
+                "batch", "episodes/min", "speedup", "step+render  obs  send  wait  worker CPU  server CPU");
     for (const auto& j : out) {
       const auto& t = j["seconds"];
       const double steps = j["steps"].get<double>();
       const auto ms = [&](const char* key) { return 1e3 * t[key].get<double>() / steps; };
-      std::printf("  %-17s %7d %5d %12.1f %7.2fx   %11.2f %5.2f %5.2f %5.2f\n",
+      std::printf("  %-17s %7d %5d %12.1f %7.2fx   %11.2f %5.2f %5.2f %5.2f %11.2f %11.2f\n",
                   j["server"].get<std::string>().c_str(), j["workers"].get<int>(),
                   j["batch"].get<int>(), j["episodes_per_min"].get<double>(),
                   j["speedup_vs_batch_1"].get<double>(), ms("advance"), ms("observation"),
-                  ms("submit"), ms("collect"));
+                  ms("submit"), ms("collect"), ms("worker_cpu"),
+                  ms("server_cpu"));
     }
   });
 }

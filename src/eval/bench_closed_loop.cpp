@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <sstream>
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -63,6 +66,21 @@ SweepRun RunBenchSweep(const std::string& task, int episodes, int max_steps, Eva
   return run;
 }
 
+// CPU seconds (user + system) a process has used so far, from /proc/PID/stat; 0 if unreadable.
+double ProcessCpuSeconds(int pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t close = text.rfind(')');  // the command name may hold spaces
+  if (close == std::string::npos) return 0.0;
+  std::istringstream fields(text.substr(close + 2));
+  std::string field;
+  double ticks = 0;
+  for (int i = 3; i <= 15 && fields >> field; ++i) {
+    if (i == 14 || i == 15) ticks += std::stod(field);  // utime, stime
+  }
+  return ticks / static_cast<double>(::sysconf(_SC_CLK_TCK));
+}
+
 }  // namespace
 
 std::vector<ClosedLoopBenchRow> BenchClosedLoop(const ClosedLoopBenchOptions& options) {
@@ -115,9 +133,10 @@ std::vector<BatchBenchRow> BenchBatch(const BatchBenchOptions& options) {
     servers.push_back({"bc", {"--policy", "bc", "--checkpoint", options.checkpoint}});
   }
   std::vector<BatchBenchRow> rows;
-  const auto add = [&](const std::string& name, int w, int k, EvalOptions eo) {
+  const auto add = [&](const std::string& name, int w, int k, EvalOptions eo, int server_pid) {
     eo.workers = w;
     eo.batch = k;
+    const double cpu0 = server_pid > 0 ? ProcessCpuSeconds(server_pid) : 0.0;
     const SweepRun r = RunBenchSweep(options.task, options.episodes, options.max_steps, eo);
     BatchBenchRow row;
     row.server = name;
@@ -132,6 +151,8 @@ std::vector<BatchBenchRow> BenchBatch(const BatchBenchOptions& options) {
     row.observation_s = r.timing.value("observation_s", 0.0);
     row.submit_s = r.timing.value("submit_s", 0.0);
     row.collect_s = r.timing.value("collect_s", 0.0);
+    row.worker_cpu_s = r.timing.value("cpu_s", 0.0);
+    row.server_cpu_s = server_pid > 0 ? ProcessCpuSeconds(server_pid) - cpu0 : 0.0;
     rows.push_back(row);
   };
   for (const Server& s : servers) {
@@ -142,13 +163,13 @@ std::vector<BatchBenchRow> BenchBatch(const BatchBenchOptions& options) {
     EvalOptions eo;
     eo.policy_url = server.url();
     for (int w : options.workers) {
-      for (int k : options.batches) add(s.name, w, k, eo);
+      for (int k : options.batches) add(s.name, w, k, eo, server.pid());
     }
   }
   if (options.null_policy) {
     EvalOptions eo;
     eo.in_process_policy = [] { return std::make_unique<policy::NullPolicy>(); };
-    for (int w : options.workers) add("null_in_process", w, 1, eo);
+    for (int w : options.workers) add("null_in_process", w, 1, eo, -1);
   }
   return rows;
 }

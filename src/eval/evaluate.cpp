@@ -1,6 +1,7 @@
 #include "axisbench/eval/evaluate.hpp"
 
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -145,8 +146,13 @@ struct WorkerTiming {
   int requests = 0, observations = 0;
 
   core::Json ToJson() const {
+    rusage u{};
+    ::getrusage(RUSAGE_SELF, &u);  // the whole worker, rendering threads included
+    const double cpu_s = static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+                         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
     return {{"advance_s", advance_s}, {"observation_s", observation_s}, {"submit_s", submit_s},
-            {"collect_s", collect_s}, {"requests", requests}, {"observations", observations}};
+            {"collect_s", collect_s}, {"cpu_s", cpu_s}, {"requests", requests},
+            {"observations", observations}};
   }
 };
 

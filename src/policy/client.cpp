@@ -39,6 +39,8 @@ double SecondsBetween(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
 
+constexpr size_t kWriteBufferBytes = size_t{64} << 10;
+
 bool IsRetryable(const beast::error_code& ec) {
   return ec == net::error::connection_refused || ec == net::error::connection_reset ||
          ec == net::error::connection_aborted;
@@ -224,6 +226,8 @@ struct PolicyClient::Impl {
     }));
     stream->read_message_max(options.max_message_bytes);
     stream->auto_fragment(false);  // one frame per message: the server reassembles nothing
+    // A client masks what it sends, through this buffer, one write call per buffer-full.
+    stream->write_buffer_bytes(kWriteBufferBytes);
     stream->binary(true);
     const bool ipv6 = address.host.find(':') != std::string::npos;
     const std::string host_header =

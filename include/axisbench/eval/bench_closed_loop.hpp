@@ -54,6 +54,8 @@ struct BatchBenchRow {
   // The workers' time, summed, in seconds: stepping (physics, rendering, cues), building
   // observations, encoding and sending requests, waiting for and decoding replies.
   double advance_s = 0, observation_s = 0, submit_s = 0, collect_s = 0;
+  double worker_cpu_s = 0;  // the workers' CPU time (user + system, their threads included)
+  double server_cpu_s = 0;  // the server process's CPU time (user + system) during the row
 };
 
 std::vector<BatchBenchRow> BenchBatch(const BatchBenchOptions& options = {});

@@ -105,7 +105,7 @@ class Stage:
 
 
 class Runner:
-    def __init__(self, study, cache, binary, workers, batch=8):
+    def __init__(self, study, cache, binary, workers, batch=4):
         self.study, self.cache, self.binary, self.workers = study, cache, binary, workers
         self.batch = batch
         self.harness = study_mod.tree_digest(HARNESS_SOURCES)
@@ -325,7 +325,7 @@ def main(argv=None):
     p.add_argument("--binary", default=os.environ.get("AXISBENCH_BINARY",
                                                       str(ROOT / "build/src/app/axisbench")))
     p.add_argument("--workers", type=int, default=2, help="at most this many worker processes")
-    p.add_argument("--batch", type=int, default=8,
+    p.add_argument("--batch", type=int, default=4,
                    help="observations per policy request in evaluations (axisbench eval --batch; "
                         "outcomes do not depend on it)")
     p.add_argument("--dry-run", action="store_true", help="list the stages and what is cached")
