@@ -72,6 +72,19 @@ class BasePolicy:
         """One reply per observation, in order."""
         return [self.infer(obs) for obs in observations]
 
+    def load_predictor(self, args, module_name, predictor):
+        """(module, module.<predictor>(args.checkpoint)) for a learned policy: the module (one
+        of this package's) pins the CPU kernels and imports torch; a missing or wrong-kind
+        checkpoint exits with one line."""
+        if args.checkpoint is None:
+            raise SystemExit(f"serve_policy: --policy {self.name} needs --checkpoint")
+        module = importlib.import_module(f"axisbench.{module_name}")
+        module.torch.set_num_threads(args.threads)
+        try:
+            return module, getattr(module, predictor)(args.checkpoint)
+        except ValueError as e:
+            raise SystemExit(f"serve_policy: --policy {self.name}: {e}") from None
+
     def reset(self) -> None:
         pass
 
@@ -172,18 +185,10 @@ class BCPolicy(BasePolicy):
 
     def __init__(self, args):
         super().__init__(args)
-        if args.checkpoint is None:
-            raise SystemExit("serve_policy: --policy bc needs --checkpoint")
-        from axisbench import bc_model  # pins the CPU kernels, then imports torch
-        bc_model.torch.set_num_threads(args.threads)
-        self.bc_model = bc_model
-        try:
-            self.predictor = bc_model.Predictor(args.checkpoint)
-        except ValueError as e:
-            raise SystemExit(f"serve_policy: --policy bc: {e}") from None
+        self.bc_model, self.predictor = self.load_predictor(args, "bc_model", "Predictor")
         self.batch_invariant = args.batch_invariant
         self.chunk = self.predictor.config["chunk"]
-        self.action_dim = bc_model.ACTION_DIM
+        self.action_dim = self.bc_model.ACTION_DIM
         self.infer_ms = []
 
     def metadata(self):
@@ -249,19 +254,11 @@ class DPPolicy(BasePolicy):
     def __init__(self, args):
         super().__init__(args)
         self.batch_invariant = args.batch_invariant
-        if args.checkpoint is None:
-            raise SystemExit("serve_policy: --policy dp needs --checkpoint")
         import weakref
-        from axisbench import dp_model  # pins the CPU kernels, then imports torch
-        dp_model.torch.set_num_threads(args.threads)
-        self.dp_model = dp_model
-        try:
-            self.predictor = dp_model.DPPredictor(args.checkpoint)
-        except ValueError as e:
-            raise SystemExit(f"serve_policy: --policy dp: {e}") from None
+        self.dp_model, self.predictor = self.load_predictor(args, "dp_model", "DPPredictor")
         config = self.predictor.config
         self.chunk = config["n_action_steps"]
-        self.action_dim = dp_model.ACTION_DIM
+        self.action_dim = self.dp_model.ACTION_DIM
         stats = self.predictor.stats
         self.start_tcp = stats.get("start_tcp")
         self.start_tolerance = self.DP_START_TOLERANCE_M + float(stats.get("start_spread", 0.0))

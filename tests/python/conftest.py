@@ -31,3 +31,17 @@ def require(condition, reason):
     if os.environ.get("AXISBENCH_REQUIRE_SYSTEM_TESTS") == "1":
         pytest.fail(f"{reason} (AXISBENCH_REQUIRE_SYSTEM_TESTS=1: this test must run)")
     pytest.skip(reason)
+
+
+def demo_observation(obs, t):
+    """The policy observation of step t of a demonstration's obs group (axisbench demo's HDF5
+    keys), both views with their axis cues, as the harness sends it."""
+    import numpy as np
+    return {
+        "observation/image": obs["agentview_rgb"][t],
+        "observation/wrist_image": obs["eye_in_hand_rgb"][t],
+        "observation/image_axis_cue": obs["agentview_axis_cue"][t],
+        "observation/wrist_image_axis_cue": obs["eye_in_hand_axis_cue"][t],
+        "observation/state": np.concatenate([obs["ee_pos"][t], obs["ee_ori"][t],
+                                             obs["gripper_states"][t]]).astype(np.float32),
+    }

@@ -17,7 +17,7 @@ import pytest
 torch = pytest.importorskip("torch", reason="python3-torch is not installed")
 
 from axisbench import bc_model  # noqa: E402
-from conftest import BINARY, ROOT, SCRIPTS, policy_server  # noqa: E402
+from conftest import BINARY, ROOT, SCRIPTS, demo_observation, policy_server  # noqa: E402
 
 PY = "/usr/bin/python3"
 TASK = ROOT / "tasks" / "pick_up_bowl.json"
@@ -112,15 +112,7 @@ def test_observation_preprocessing_matches_training(trained):
     demos, ckpt = trained
     predictor = bc_model.Predictor(ckpt)
     with h5py.File(demos, "r") as f:
-        obs = f["data/demo_0/obs"]
-        message = {
-            "observation/image": obs["agentview_rgb"][0],
-            "observation/wrist_image": obs["eye_in_hand_rgb"][0],
-            "observation/image_axis_cue": obs["agentview_axis_cue"][0],
-            "observation/wrist_image_axis_cue": obs["eye_in_hand_axis_cue"][0],
-            "observation/state": np.concatenate([obs["ee_pos"][0], obs["ee_ori"][0],
-                                                 obs["gripper_states"][0]]).astype(np.float32),
-        }
+        message = demo_observation(f["data/demo_0/obs"], 0)
     probe = predictor.checkpoint["probe"]  # sample 0 of the training set is demo_0's step 0
     views, rays, state = bc_model.observation_inputs(message, predictor.config)
     assert rays == [None, None]
@@ -138,15 +130,7 @@ def test_a_batch_is_answered_as_each_observation_alone(trained):
     demos, ckpt = trained
     predictor = bc_model.Predictor(ckpt)
     with h5py.File(demos, "r") as f:
-        obs = f["data/demo_0/obs"]
-        messages = [{
-            "observation/image": obs["agentview_rgb"][t],
-            "observation/wrist_image": obs["eye_in_hand_rgb"][t],
-            "observation/image_axis_cue": obs["agentview_axis_cue"][t],
-            "observation/wrist_image_axis_cue": obs["eye_in_hand_axis_cue"][t],
-            "observation/state": np.concatenate([obs["ee_pos"][t], obs["ee_ori"][t],
-                                                 obs["gripper_states"][t]]).astype(np.float32),
-        } for t in range(0, 24, 3)]
+        messages = [demo_observation(f["data/demo_0/obs"], t) for t in range(0, 24, 3)]
     batched = predictor.infer_batch(messages)
     alone = np.stack([predictor.infer(m) for m in messages])
     assert batched.shape == (8, 2, bc_model.ACTION_DIM)

@@ -18,7 +18,7 @@ torch = pytest.importorskip("torch", reason="python3-torch is not installed")
 websockets = pytest.importorskip("websockets")
 
 from axisbench import dp_model, protocol  # noqa: E402
-from conftest import BINARY, ROOT, SCRIPTS, policy_server  # noqa: E402
+from conftest import BINARY, ROOT, SCRIPTS, demo_observation, policy_server  # noqa: E402
 
 PY = "/usr/bin/python3"
 TASK = ROOT / "tasks" / "pick_up_bowl.json"
@@ -189,15 +189,7 @@ def overfit(demos, bc_encoder):
 
 
 def observation(obs, t, step=None, drop=()):
-    message = {
-        "observation/image": obs["agentview_rgb"][t],
-        "observation/wrist_image": obs["eye_in_hand_rgb"][t],
-        "observation/image_axis_cue": obs["agentview_axis_cue"][t],
-        "observation/wrist_image_axis_cue": obs["eye_in_hand_axis_cue"][t],
-        "observation/state": np.concatenate([obs["ee_pos"][t], obs["ee_ori"][t],
-                                             obs["gripper_states"][t]]).astype(np.float32),
-        "prompt": "pick up the bowl",
-    }
+    message = {**demo_observation(obs, t), "prompt": "pick up the bowl"}
     if step is not None:
         message["observation/step"] = step
     for k in drop:
