@@ -83,8 +83,8 @@ def test_a_server_without_max_batch_is_refused_before_anything_starts(tmp_path, 
     assert not out.exists()
 
 
-# Each fault hits the first request the server receives, a full batch of K = 4 (the first
-# group's episodes 0, 2, 4, 6 of worker 0's share are not known from outside: the counts are).
+# Each fault hits the first request the server receives: one worker, its first group's full
+# batch of K = 4. Which episodes those are is not asserted, only how many fail and why.
 @pytest.mark.parametrize("fault,errors,message", [
     ("batch-short", 4, "policy reply: \"batch\" has 3 replies for 4 observations"),
     ("entry-nan", 1, "policy reply: NaN in actions[0][0]"),
