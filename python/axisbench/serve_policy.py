@@ -82,9 +82,16 @@ class BasePolicy:
         module = importlib.import_module(f"axisbench.{module_name}")
         module.torch.set_num_threads(args.threads)
         try:
-            return module, getattr(module, predictor)(args.checkpoint)
+            loaded = getattr(module, predictor)(args.checkpoint)
         except ValueError as e:
             raise SystemExit(f"serve_policy: --policy {self.name}: {e}") from None
+        self.checkpoint_file = str(pathlib.Path(args.checkpoint).resolve())
+        self.demos_file = str(loaded.checkpoint.get("train", {}).get("demos_file", ""))
+        return module, loaded
+
+    def checkpoint_metadata(self) -> dict:
+        """A learned policy's files: the checkpoint served and the demonstrations it learned."""
+        return {"checkpoint": self.checkpoint_file, "demos_file": self.demos_file}
 
     def reset(self) -> None:
         pass
@@ -194,7 +201,7 @@ class BCPolicy(BasePolicy):
 
     def metadata(self):
         meta = super().metadata()
-        meta["checkpoint"] = str(self.predictor.checkpoint.get("train", {}).get("demos_file", ""))
+        meta.update(self.checkpoint_metadata())
         meta["bc_config"] = self.predictor.config
         meta["batch_invariant"] = self.batch_invariant
         meta["cues"] = [c["name"] for c in self.bc_model.config_cues(self.predictor.config)]
@@ -270,7 +277,7 @@ class DPPolicy(BasePolicy):
 
     def metadata(self):
         meta = super().metadata()
-        meta["checkpoint"] = str(self.predictor.checkpoint.get("train", {}).get("demos_file", ""))
+        meta.update(self.checkpoint_metadata())
         meta["dp_config"] = self.predictor.config
         meta["cues"] = [c["name"] for c in
                         self.dp_model.bc_model.config_cues(self.predictor.config)]

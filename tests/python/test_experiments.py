@@ -72,7 +72,7 @@ def test_study_runs_quick_and_summarises_every_variant(study, quick_runs):
     assert summary["quick"] is True
     assert summary["seeds"] == spec["quick"].get("seeds", spec["seeds"])
     md = (out / "summary.md").read_text()
-    for e in spec["evals"]:
+    for e in spec.get("evals", []):
         ev = summary["evals"][e["name"]]
         wanted = e.get("variants", [v["name"] for v in spec["variants"]])
         if "tasks" in spec:  # each variant once per task
@@ -138,6 +138,73 @@ def test_a_bad_study_key_is_named(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
+SUITE_STUDY = ROOT / "experiments" / "axisbench_v1_references.json"
+
+
+def test_a_suite_study_routes_each_task_to_its_own_checkpoint_and_scores_the_suite(quick_runs):
+    out, cache, _ = quick_run_of(quick_runs, SUITE_STUDY.stem)
+    spec = json.loads(SUITE_STUDY.read_text())
+    summary = json.loads((out / "summary.json").read_text())
+    suite_file = ROOT / spec["suite"]["file"]
+    frozen = json.loads(suite_file.with_name(suite_file.stem + ".frozen.json").read_text())
+    axes = spec["quick"]["suite"]["axes"]
+    suite = json.loads(suite_file.read_text())
+    tasks = [t for a in axes for t in suite["axes"][a]["tasks"]]
+    # only the tasks the suite's axes run are recorded and trained
+    assert sorted(summary["expert"]) == sorted(tasks)
+    stages = json.loads((out / "stages.json").read_text())
+    model_key = {s["name"]: s["key"] for s in stages if s["kind"] == "models"}
+    assert len(model_key) == len(tasks) * len(spec["variants"])
+    entries = summary["suite"]["entries"]
+    assert sorted(entries) == sorted(f"{v['name']}_seed0" for v in spec["variants"])
+    ids = None
+    md = (out / "summary.md").read_text()
+    for v in spec["variants"]:
+        e = entries[f"{v['name']}_seed0"]
+        d = out / e["dir"]
+        card = json.loads((d / "scorecard.json").read_text())
+        assert card["suite"]["sha256"] == frozen["sha256"] == summary["suite"]["sha256"]
+        assert card["label"] == e["label"] and e["label"] in md
+        # the shard's episodes, paired across the variants by id, all on the quick axes
+        got = sorted(card["outcomes"])
+        assert got and all(i.split("/")[0] in axes for i in got)
+        assert ids is None or got == ids
+        ids = got
+        assert e["episodes"]["done"] == len(got) < e["episodes"]["total"]
+        assert not e["ranked"] and e["headline"] is None  # a shard of one axis is incomplete
+        # one route per task, each serving that task's own checkpoint of this variant, and
+        # every task of the shard's episodes reached its route
+        routes = json.loads((d / "policy_metadata.json").read_text())["routes"]
+        assert sorted(routes) == sorted(tasks)
+        for t, meta in routes.items():
+            key = model_key[f"train {t}-{v['name']} seed 0"]
+            assert meta["checkpoint"] == str(cache.resolve() / "models" / key / "model.pt")
+            assert meta["cues"] == v["cues"]
+        episode_tasks = {i.split("/")[1] for i in got}
+        assert {t for t, s in e["serve"].items() if s.get("queries", 0) > 0} == episode_tasks
+    board = (out / "suite" / "leaderboard.md").read_text()
+    assert all(entries[k]["label"] in board for k in entries)
+
+
+def test_a_suite_study_names_a_task_it_lacks_and_an_unfrozen_suite(tmp_path):
+    spec = json.loads(SUITE_STUDY.read_text())
+    del spec["tasks"]["open_drawer"]
+    bad = tmp_path / "lacks.json"
+    bad.write_text(json.dumps(spec))
+    proc = run(bad, tmp_path / "out", tmp_path / "cache", check=False)
+    assert proc.returncode == 2
+    assert "suite: the suite's task 'open_drawer' is not one of the study's tasks" in proc.stderr
+    unfrozen = tmp_path / "unfrozen_suite.json"
+    unfrozen.write_text((ROOT / "suites" / "axisbench_v1.json").read_text())
+    spec = json.loads(SUITE_STUDY.read_text())
+    spec["suite"]["file"] = str(unfrozen)
+    bad.write_text(json.dumps(spec))
+    proc = run(bad, tmp_path / "out", tmp_path / "cache", check=False)
+    assert proc.returncode == 2
+    assert "suite.file: not a frozen suite" in proc.stderr and "suite freeze" in proc.stderr
+    assert not (tmp_path / "out").exists()
+
+
 def test_the_task_studies_are_picked_up():
     tasks = {s.stem for s in ALL_STUDIES if "tasks" in json.loads(s.read_text())}
     assert tasks >= {"tasks_single_view", "tasks_multi_view"}
@@ -168,7 +235,7 @@ def test_task_study_summarises_each_task_with_the_expert_beside_it(study, quick_
         assert expert["episodes"] == episodes, name
         assert expert["wilson95"][0] - WILSON_SLACK <= expert["success_rate"] <= expert["wilson95"][1] + WILSON_SLACK
     bases = [v["name"] for v in spec["variants"]]
-    for e in spec["evals"]:
+    for e in spec.get("evals", []):
         tasks = summary["evals"][e["name"]]["tasks"]
         assert list(tasks) == list(spec["tasks"])
         assert f"tasks_{e['name']}.png" in summary["figures"]

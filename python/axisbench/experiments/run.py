@@ -113,7 +113,7 @@ class Runner:
         self.server_digest = study_mod.key(*[study_mod.file_digest(p) for p in SERVER_SCRIPTS])
         self.dp_digest = study_mod.key(*[study_mod.file_digest(p) for p in DP_SCRIPTS])
         self.stages = []
-        self.datasets, self.models, self.runs = {}, {}, {}
+        self.datasets, self.models, self.runs, self.suite_runs = {}, {}, {}, {}
         self.plan()
 
     # ---- the plan: every stage with its key, before anything runs ----
@@ -179,6 +179,28 @@ class Runner:
                     "runs", f"eval {e['name']} {r['name']}", k, self.evaluate,
                     {"eval": e["name"], "variant": r["name"], "seed": None, "server": r["server"],
                      "task": r["task"], "sweep": sweep})
+
+        if "suite" in st:
+            self.plan_suite(st["suite"])
+
+    def plan_suite(self, suite):
+        """One stage per base variant and seed: its per-task checkpoints on the frozen suite."""
+        bases = []
+        for v in self.study["variants"]:
+            if v["base"] not in bases:
+                bases.append(v["base"])
+        for base in bases:
+            first = next(v for v in self.study["variants"] if v["base"] == base)
+            for seed in self.study["seeds"]:
+                routes = {t: f"{t}{study_mod.TASK_SEP}{base}" for t in suite["tasks"]}
+                models = [(t, self.models[(n, seed)].key,
+                           self.snapshot_steps.get((n, seed))) for t, n in routes.items()]
+                k = study_mod.key("suite", suite["sha256"], suite["axes"], suite.get("shard"),
+                                  models, self.harness, self.server_digest)
+                self.suite_runs[(base, seed)] = self.add(
+                    "suites", f"suite {suite['name']} {base} seed {seed}", k, self.run_suite,
+                    {"variant": base, "label": first["variant_label"], "seed": seed,
+                     "routes": routes, "policy": first["train"].get("policy", "bc")})
 
     def plan_dp(self, v, seed, ds):
         """A Diffusion Policy's stage; with frozen_encoder, first the BC model whose encoders it
@@ -276,6 +298,32 @@ class Runner:
         served = {} if m["seed"] is None else \
             {"model_file": self.model_path(m["variant"], m["seed"]).name}
         return {"serve": summarize.serve_facts(json.loads(stats.read_text())), **served}
+
+    def run_suite(self, stage):
+        """serve_policy.py --route TASK=CHECKPOINT for each of the suite's tasks, `axisbench
+        suite run` against it, then `suite score` under the variant's label."""
+        m, suite = stage.meta, self.study["suite"]
+        server_args = ["--policy", m["policy"], "--batch-invariant",
+                       "--max-batch", str(self.batch)]
+        for task, variant in m["routes"].items():
+            server_args += ["--route", f"{task}={self.model_path(variant, m['seed'])}"]
+        serve_log, stats = stage.dir / "serve.log", stage.dir / "serve.json"
+        serve_log.unlink(missing_ok=True)
+        try:
+            server = ReferenceServer(server_args + ["--stats", str(stats)], serve_log)
+        except ServerError as e:
+            raise StageError(str(e)) from None
+        run_dir = stage.dir / "run"
+        with server:
+            run_logged([self.binary, "suite", "run", "--suite", study_mod.resolve(suite["file"]),
+                        "--policy", server.url, "--out", run_dir, "--workers", self.workers,
+                        "--batch", self.batch, "--quiet", "--axes", ",".join(suite["axes"])] +
+                       (["--shard", suite["shard"]] if "shard" in suite else []),
+                       stage.dir / "log.txt")
+        run_logged([self.binary, "suite", "score", run_dir, "--label",
+                    f"{m['label']} (seed {m['seed']})"], stage.dir / "log.txt")
+        routed = json.loads(stats.read_text()).get("routes", {})
+        return {"serve": {t: summarize.serve_facts(r) for t, r in routed.items()}}
 
     # ---- execution ----
     def execute(self, dry_run=False):

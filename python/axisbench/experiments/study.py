@@ -17,7 +17,7 @@ import pathlib
 from axisbench.paths import ROOT
 
 STUDY_KEYS = {"name", "title", "question", "datasets", "tasks", "train", "variants", "seeds",
-              "evals", "references", "compare", "plots", "quick", "notes"}
+              "evals", "references", "compare", "plots", "quick", "notes", "suite"}
 TASK_KEYS = {"label", "dataset", "train", "sweep", "note"}
 TASK_SEP = "-"
 PLOT_KEYS = {"name", "title", "eval", "split", "x_label", "series"}
@@ -36,7 +36,10 @@ POLICIES = ("bc", "dp")
 VARIANT_KEYS = {"name", "label", "dataset", "views", "cues", "train", "sweep"}
 EVAL_KEYS = {"name", "label", "sweep", "overrides", "variants"}
 REFERENCE_KEYS = {"name", "label", "server", "privileged", "evals", "task"}
-QUICK_KEYS = {"datasets", "train", "seeds", "sweep"}
+QUICK_KEYS = {"datasets", "train", "seeds", "sweep", "suite"}
+# `suite`: run each variant (and seed) on a frozen suite, its per-task checkpoints served by one
+# server routed by the prompt (serve_policy.py --route); `shard` and `axes` as `suite run`'s.
+SUITE_KEYS = {"file", "shard", "axes"}
 VIEWS = ("front", "wrist")
 
 
@@ -93,7 +96,7 @@ def load_study(path, quick=False, only_tasks=None):
     except (OSError, json.JSONDecodeError) as e:
         raise StudyError(f"{path}: {e}") from None
     w = str(path)
-    _check_keys(raw, STUDY_KEYS, w, required=("name", "datasets", "variants", "seeds", "evals"))
+    _check_keys(raw, STUDY_KEYS, w, required=("name", "datasets", "variants", "seeds"))
     study = copy.deepcopy(raw)
     study.setdefault("title", study["name"])
     study.setdefault("question", "")
@@ -101,6 +104,7 @@ def load_study(path, quick=False, only_tasks=None):
     study.setdefault("references", [])
     study.setdefault("compare", [])
     study.setdefault("quick", {})
+    study.setdefault("evals", [])
     _check_keys(study["train"], TRAIN_KEYS | DP_TRAIN_KEYS, f"{w}: train")
     _check_keys(study["quick"], QUICK_KEYS, f"{w}: quick")
     _check_keys(study["quick"].get("train", {}), TRAIN_KEYS | DP_TRAIN_KEYS, f"{w}: quick.train")
@@ -114,6 +118,7 @@ def load_study(path, quick=False, only_tasks=None):
             raise StudyError(f"{w}: --tasks: no task named '{(unknown or [''])[0]}' "
                              f"(the study has {', '.join(study['tasks'])})")
         study["tasks"] = {t: v for t, v in study["tasks"].items() if t in only_tasks}
+        study.pop("suite", None)  # a part trains its tasks' models; the whole run runs the suite
         used = {v.get("dataset", t) for t, v in study["tasks"].items()}
         if isinstance(study["datasets"], dict):
             study["datasets"] = {d: r for d, r in study["datasets"].items() if d in used}
@@ -171,8 +176,8 @@ def load_study(path, quick=False, only_tasks=None):
 
     _check_snapshots(study, w)
 
-    if not isinstance(study["evals"], list) or not study["evals"]:
-        raise StudyError(f"{w}: evals: expected a non-empty list")
+    if not isinstance(study["evals"], list) or not (study["evals"] or "suite" in raw):
+        raise StudyError(f"{w}: evals: expected a non-empty list (or a suite)")
     for i, e in enumerate(study["evals"]):
         _check_keys(e, EVAL_KEYS, f"{w}: evals[{i}]", required=("name", "sweep"))
     _names(study["evals"], f"{w}: evals")
@@ -240,9 +245,57 @@ def load_study(path, quick=False, only_tasks=None):
                     raise StudyError(f"{where}.series[{j}].points: expected [variant, x] of "
                                      f"known variants, got {pt!r}")
     _names(study["plots"], f"{w}: plots")
+    if "suite" in study:
+        study["suite"] = _check_suite(study, w, quick)
     study["quick_mode"] = bool(quick)
     study["file"] = str(path)
     return study
+
+
+def _check_suite(study, w, quick):
+    """The study's `suite`, validated: a frozen suite file whose tasks are all the study's
+    tasks (each recorded from tasks/TASK.json, the file serve_policy.py --route reads the
+    task's prompt from); with the suite's sha256 and the tasks each variant is routed."""
+    where = f"{w}: suite"
+    spec = study["suite"]
+    _check_keys(spec, SUITE_KEYS, where, required=("file",))
+    if quick:
+        _check_keys(study["quick"].get("suite", {}), SUITE_KEYS, f"{w}: quick.suite")
+        spec = deep_merge(spec, study["quick"].get("suite", {}))
+    if "tasks" not in study:
+        raise StudyError(f"{where}: a suite routes per-task checkpoints: the study needs tasks")
+    path = resolve(spec["file"])
+    frozen = path.with_name(path.stem + ".frozen.json")
+    try:
+        suite = json.loads(path.read_text())
+        sha = json.loads(frozen.read_text())["sha256"]
+    except (OSError, json.JSONDecodeError, KeyError) as e:
+        raise StudyError(f"{where}.file: not a frozen suite ({e}; axisbench suite freeze "
+                         f"--suite {spec['file']})") from None
+    axes = spec.get("axes", list(suite.get("axes", {})))
+    if not isinstance(axes, list) or any(a not in suite.get("axes", {}) for a in axes):
+        raise StudyError(f"{where}.axes: a list of the suite's axes "
+                         f"({', '.join(suite.get('axes', {}))})")
+    tasks = []
+    for a in axes:
+        tasks += [t for t in suite["axes"][a]["tasks"] if t not in tasks]
+    for t in tasks:
+        if t not in study["tasks"]:
+            raise StudyError(f"{where}: the suite's task '{t}' is not one of the study's tasks")
+        task_file = study["datasets"][study["tasks"][t]["dataset"]]["task"]
+        if resolve(task_file) != resolve(f"tasks/{t}.json"):
+            raise StudyError(f"{where}: task '{t}' is recorded from {task_file}, not "
+                             f"tasks/{t}.json, whose prompt the suite sends")
+    if not study["evals"]:  # the tasks serve only the suite: train none it does not run
+        study["tasks"] = {t: x for t, x in study["tasks"].items() if t in tasks}
+        study["variants"] = [v for v in study["variants"] if v["task_name"] in tasks]
+        names = {v["name"] for v in study["variants"]}
+        study["compare"] = [p for p in study["compare"] if set(p) <= names]
+        used = {v["dataset"] for v in study["variants"]}
+        study["datasets"] = {d: r for d, r in study["datasets"].items() if d in used}
+    if "shard" in spec and not (isinstance(spec["shard"], str) and spec["shard"].count("/") == 1):
+        raise StudyError(f"{where}.shard: expected \"i/N\"")
+    return {**spec, "axes": axes, "tasks": tasks, "sha256": sha, "name": suite.get("name", "")}
 
 
 def _check_policy(train, where, quick, quick_train):

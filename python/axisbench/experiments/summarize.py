@@ -311,10 +311,66 @@ def write(st, runner, out, binary):
                     shutil.copyfile(png, out / name)
                     result["figures"].append(name)
         result["evals"][e["name"]] = ev
+    if "suite" in st:
+        result["suite"] = suite_results(st, runner, out, binary)
     result["stages"] = [{"kind": s.kind, "name": s.name, "key": s.key, "ran": s.ran,
                          "wall_s": s.wall_s, "commit": s.recorded().get("commit")}
                         for s in runner.stages]
     render(st, result, out, binary)
+
+
+SUITE_RUN_FILES = ("scorecard.json", "scorecard.html", "suite_run.json", "episodes.jsonl",
+                   "policy_metadata.json")
+
+
+def suite_results(st, runner, out, binary):
+    """Each variant's suite run (per seed) copied into out/suite/<variant>_seed<s>/ (the run's
+    provenance, its records by episode id and its scorecard), the scorecards' numbers, and a
+    leaderboard of them in out/suite/."""
+    suite = st["suite"]
+    dest_root = out / "suite"
+    if dest_root.exists():
+        shutil.rmtree(dest_root)
+    entries = {}
+    for (base, seed), stage in runner.suite_runs.items():
+        run, dest = stage.dir / "run", dest_root / f"{base}_seed{seed}"
+        dest.mkdir(parents=True)
+        for name in SUITE_RUN_FILES:
+            if (run / name).exists():
+                shutil.copyfile(run / name, dest / name)
+        card = json.loads((run / "scorecard.json").read_text())
+        entries[f"{base}_seed{seed}"] = {
+            "variant": base, "seed": seed, "label": card["label"],
+            "dir": os.path.relpath(dest, out), "episodes": card["episodes"],
+            "ranked": card["ranked"], "not_ranked_because": card["not_ranked_because"],
+            "headline": card["headline"]["rate"],
+            "axes": {a: {k: card["axes"][a][k] for k in ("k", "n", "rate", "wilson95")}
+                     for a in card["axes"]},
+            "wall_s": stage.recorded()["wall_s"], "serve": stage.recorded().get("serve", {})}
+    subprocess.run([binary, "leaderboard", *(str(dest_root / e["dir"][len("suite/"):])
+                                             for e in entries.values()),
+                    "--out", str(dest_root)], check=True, stdout=subprocess.DEVNULL)
+    return {"file": suite["file"], "name": suite["name"], "sha256": suite["sha256"],
+            "axes": suite["axes"], "shard": suite.get("shard"), "entries": entries}
+
+
+def suite_markdown(res):
+    md = [f"## {res['name']}: one scorecard per variant and seed", "",
+          f"Suite `{res['file']}` (sha256 `{res['sha256']}`), axes {', '.join(res['axes'])}"
+          + (f", shard {res['shard']}" if res["shard"] else "") + ": each variant's per-task "
+          "checkpoints behind one server, routed by the prompt (serve_policy.py --route). "
+          "Scorecards and records in `suite/`, ranked in `suite/leaderboard.md`.", "",
+          "| policy | " + " | ".join(res["axes"]) + " | headline | episodes | suite run |",
+          "| --- | " + " | ".join("---" for _ in res["axes"]) + " | --- | --- | --- |"]
+    for e in res["entries"].values():
+        cells = [cell({"successes": a["k"], "episodes": a["n"], "success_rate": a["rate"],
+                       "wilson95": a["wilson95"]}) for a in (e["axes"][x] for x in res["axes"])]
+        headline = pct(e["headline"]) if e["headline"] is not None else \
+            "none (" + "; ".join(e["not_ranked_because"]) + ")"
+        md.append(f"| {e['label']} | " + " | ".join(cells) + f" | {headline} | "
+                  f"{e['episodes']['done']}/{e['episodes']['total']} | "
+                  f"{e['wall_s'] / 60:.1f} min |")
+    return md + [""]
 
 
 def render(st, result, out, binary):
@@ -349,6 +405,8 @@ def render(st, result, out, binary):
     for pl in st["plots"]:
         result["figures"].append(line_plot(out, pl, result["evals"][pl["eval"]]))
         md += plot_markdown(pl, result["evals"][pl["eval"]])
+    if "suite" in result:
+        md += suite_markdown(result["suite"])
 
     result["commits"] = sorted({s["commit"] or "unrecorded" for s in result["stages"]})
     result["machines"] = machines(result)
@@ -357,7 +415,7 @@ def render(st, result, out, binary):
         wall[s["kind"]] = wall.get(s["kind"], 0.0) + (s["wall_s"] or 0.0)
     result["wall_s"] = wall
     md += cost_markdown(result, st)
-    md += ["", "## Figures", ""]
+    md += ["", "## Figures", ""] if result["figures"] else []
     for fig in result["figures"]:
         md += [f"![{figure_caption(fig, st)}]({fig})", ""]
     (out / "summary.json").write_text(json.dumps(result, indent=1) + "\n")
@@ -690,7 +748,13 @@ def cost_markdown(result, st):
     if inf:
         md.append("Server inference per query (preprocessing + forward, median): " + "; ".join(
             f"{n} {min(v):.2f}–{max(v):.2f} ms" for n, v in inf.items()) + ".")
-    md += ["", "Figures: `bars_<eval>.png` (success with intervals), "
-           "`heatmap_<eval>_<variant>_<azimuth>.png` (pooled over seeds), "
-           "`compare_<eval>_<b>_minus_<a>_<azimuth>.png`; every number in `summary.json`."]
+    for e in result.get("suite", {}).get("entries", {}).values():
+        ms = [r["infer_ms_p50"] for r in e["serve"].values() if r.get("infer_ms_p50")]
+        md.append(f"Suite run of {e['label']}: {e['wall_s'] / 60:.1f} min"
+                  + (f", server inference per query (median by task) {min(ms):.2f}–{max(ms):.2f} ms"
+                     if ms else "") + ".")
+    if result["figures"]:
+        md += ["", "Figures: `bars_<eval>.png` (success with intervals), "
+               "`heatmap_<eval>_<variant>_<azimuth>.png` (pooled over seeds), "
+               "`compare_<eval>_<b>_minus_<a>_<azimuth>.png`; every number in `summary.json`."]
     return md
