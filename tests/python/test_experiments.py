@@ -253,6 +253,14 @@ def test_task_study_summarises_each_task_with_the_expert_beside_it(study, quick_
                 kept = without(settings["train"], spec["quick"].get("train", {}))
                 assert kept and holds(v["train"], kept), (t, b, v["train"])
                 assert v["sweep"]["replan_steps"] == settings["sweep"]["replan_steps"]
+            # the settings cell names the learner and its training length
+            text = summarize.settings_text(entry["settings"])
+            assert f"| {entry['label']} | {text} |" in md
+            first = summary["variants"][f"{t}-{bases[0]}"]["train"]
+            if first.get("policy") == "dp":
+                assert f"Diffusion Policy, {first['steps']} gradient steps" in text
+            else:
+                assert "epochs" in text and f"chunk {entry['settings']['chunk']}" in text
             base_rate = entry["variants"][bases[0]]["overall"]["success_rate"]
             assert entry["baseline_near_zero"] == (base_rate <= summarize.NEAR_ZERO_RATE)
             note = f"**{entry['label']}: no evidence for or against the cue.**"

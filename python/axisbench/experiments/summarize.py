@@ -602,6 +602,8 @@ def task_results(st, e, ev, groups, expert):
         rate = {b: x["overall"]["success_rate"] for b, x in variants.items()}
         out[t] = {"label": spec["label"], "dataset": spec["dataset"], "note": spec["note"],
                   "settings": {"demos": st["datasets"][spec["dataset"]]["episodes"],
+                               "policy": first["train"].get("policy", "bc"),
+                               "steps": first["train"].get("steps"),
                                "epochs": first["train"].get("epochs"),
                                "chunk": first["train"].get("chunk", 1),
                                "replan_steps": sweep.get("replan_steps"),
@@ -616,6 +618,10 @@ def task_results(st, e, ev, groups, expert):
 
 def settings_text(x):
     steps = "the task's" if x["max_steps"] in (None, -1) else str(x["max_steps"])
+    if x.get("policy") == "dp":  # replan 0: the policy's own chunk (DP's n_action_steps)
+        replan = "the policy's chunk" if not x["replan_steps"] else x["replan_steps"]
+        return (f"{x['demos']} demos, Diffusion Policy, {x['steps']} gradient steps, "
+                f"replan {replan}, {steps} max steps")
     return (f"{x['demos']} demos, {x['epochs'] if x['epochs'] is not None else 'default'} epochs, "
             f"chunk {x['chunk']}, replan {x['replan_steps']}, {steps} max steps")
 
