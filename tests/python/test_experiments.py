@@ -149,9 +149,11 @@ def test_a_suite_study_routes_each_task_to_its_own_checkpoint_and_scores_the_sui
     frozen = json.loads(suite_file.with_name(suite_file.stem + ".frozen.json").read_text())
     axes = spec["quick"]["suite"]["axes"]
     suite = json.loads(suite_file.read_text())
-    tasks = [t for a in axes for t in suite["axes"][a]["tasks"]]
-    # only the tasks the suite's axes run are recorded and trained
-    assert sorted(summary["expert"]) == sorted(tasks)
+    share = spec["suite"].get("share", {})  # a task answered by another's checkpoint
+    tasks = sorted({share.get(t, t) for a in axes for t in suite["axes"][a]["tasks"]})
+    assert any(t in share for a in axes for t in suite["axes"][a]["tasks"])
+    # only the tasks the suite's axes run (less the shared ones) are recorded and trained
+    assert sorted(summary["expert"]) == tasks
     stages = json.loads((out / "stages.json").read_text())
     model_key = {s["name"]: s["key"] for s in stages if s["kind"] == "models"}
     assert len(model_key) == len(tasks) * len(spec["variants"])
@@ -180,7 +182,7 @@ def test_a_suite_study_routes_each_task_to_its_own_checkpoint_and_scores_the_sui
             key = model_key[f"train {t}-{v['name']} seed 0"]
             assert meta["checkpoint"] == str(cache.resolve() / "models" / key / "model.pt")
             assert meta["cues"] == v["cues"]
-        episode_tasks = {i.split("/")[1] for i in got}
+        episode_tasks = {share.get(i.split("/")[1], i.split("/")[1]) for i in got}
         assert {t for t, s in e["serve"].items() if s.get("queries", 0) > 0} == episode_tasks
     board = (out / "suite" / "leaderboard.md").read_text()
     assert all(entries[k]["label"] in board for k in entries)
@@ -203,6 +205,18 @@ def test_a_suite_study_names_a_task_it_lacks_and_an_unfrozen_suite(tmp_path):
     assert proc.returncode == 2
     assert "suite.file: not a frozen suite" in proc.stderr and "suite freeze" in proc.stderr
     assert not (tmp_path / "out").exists()
+    # two routed tasks with one prompt: one server routed by it could answer only one of them
+    spec = json.loads(SUITE_STUDY.read_text())
+    del spec["suite"]["share"]
+    spec["datasets"]["pick_up_bowl"] = dict(spec["datasets"]["pick_up_bowl_lift"],
+                                            task="tasks/pick_up_bowl.json")
+    spec["tasks"]["pick_up_bowl"] = spec["tasks"]["pick_up_bowl_lift"]
+    spec["quick"]["suite"]["axes"] = ["nominal"]  # which has both tasks
+    bad.write_text(json.dumps(spec))
+    proc = run(bad, tmp_path / "out", tmp_path / "cache", check=False)
+    assert proc.returncode == 2
+    assert ("the suite's tasks 'pick_up_bowl' and 'pick_up_bowl_lift' share the prompt "
+            "'pick up the black bowl'") in proc.stderr and "suite.share" in proc.stderr
 
 
 def test_the_task_studies_are_picked_up():

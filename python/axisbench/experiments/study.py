@@ -38,8 +38,9 @@ EVAL_KEYS = {"name", "label", "sweep", "overrides", "variants"}
 REFERENCE_KEYS = {"name", "label", "server", "privileged", "evals", "task"}
 QUICK_KEYS = {"datasets", "train", "seeds", "sweep", "suite"}
 # `suite`: run each variant (and seed) on a frozen suite, its per-task checkpoints served by one
-# server routed by the prompt (serve_policy.py --route); `shard` and `axes` as `suite run`'s.
-SUITE_KEYS = {"file", "shard", "axes"}
+# server routed by the prompt (serve_policy.py --route); `shard` and `axes` as `suite run`'s;
+# `share` {TASK: OTHER}: TASK's prompt is OTHER's, so OTHER's checkpoint answers TASK's episodes.
+SUITE_KEYS = {"file", "shard", "axes", "share"}
 VIEWS = ("front", "wrist")
 
 
@@ -255,7 +256,9 @@ def load_study(path, quick=False, only_tasks=None):
 def _check_suite(study, w, quick):
     """The study's `suite`, validated: a frozen suite file whose tasks are all the study's
     tasks (each recorded from tasks/TASK.json, the file serve_policy.py --route reads the
-    task's prompt from); with the suite's sha256 and the tasks each variant is routed."""
+    task's prompt from), less those `share` answers with another task's checkpoint (their
+    prompts must be equal; two routed tasks with one prompt are an error); with the suite's
+    sha256 and `tasks`, the tasks each variant routes a checkpoint of."""
     where = f"{w}: suite"
     spec = study["suite"]
     _check_keys(spec, SUITE_KEYS, where, required=("file",))
@@ -276,9 +279,30 @@ def _check_suite(study, w, quick):
     if not isinstance(axes, list) or any(a not in suite.get("axes", {}) for a in axes):
         raise StudyError(f"{where}.axes: a list of the suite's axes "
                          f"({', '.join(suite.get('axes', {}))})")
-    tasks = []
+    suite_tasks = []
     for a in axes:
-        tasks += [t for t in suite["axes"][a]["tasks"] if t not in tasks]
+        suite_tasks += [t for t in suite["axes"][a]["tasks"] if t not in suite_tasks]
+    share = spec.get("share", {})
+    if not isinstance(share, dict) or any(k not in suite_tasks for k in share):
+        raise StudyError(f"{where}.share: an object TASK -> OTHER of the suite's tasks")
+    tasks = [t for t in [share.get(t, t) for t in suite_tasks]]
+    tasks = [t for i, t in enumerate(tasks) if t not in tasks[:i]]
+    prompts = {}
+    for t in list(share) + tasks:
+        try:
+            prompts[t] = json.loads(resolve(f"tasks/{t}.json").read_text())["instruction"]
+        except (OSError, json.JSONDecodeError, KeyError) as e:
+            raise StudyError(f"{where}: task '{t}': no instruction in tasks/{t}.json ({e})") from None
+    for t, other in share.items():
+        if prompts[t] != prompts[other]:
+            raise StudyError(f"{where}.share.{t}: its prompt {prompts[t]!r} is not {other}'s "
+                             f"({prompts[other]!r}): its episodes would reach no route")
+    for i, t in enumerate(tasks):
+        same = next((u for u in tasks[:i] if prompts[u] == prompts[t]), None)
+        if same is not None:
+            raise StudyError(f"{where}: the suite's tasks '{same}' and '{t}' share the prompt "
+                             f"{prompts[t]!r}, so one server routed by the prompt answers both "
+                             f"with one checkpoint: say which in suite.share")
     for t in tasks:
         if t not in study["tasks"]:
             raise StudyError(f"{where}: the suite's task '{t}' is not one of the study's tasks")
@@ -295,7 +319,8 @@ def _check_suite(study, w, quick):
         study["datasets"] = {d: r for d, r in study["datasets"].items() if d in used}
     if "shard" in spec and not (isinstance(spec["shard"], str) and spec["shard"].count("/") == 1):
         raise StudyError(f"{where}.shard: expected \"i/N\"")
-    return {**spec, "axes": axes, "tasks": tasks, "sha256": sha, "name": suite.get("name", "")}
+    return {**spec, "axes": axes, "tasks": tasks, "share": share, "sha256": sha,
+            "name": suite.get("name", "")}
 
 
 def _check_policy(train, where, quick, quick_train):
