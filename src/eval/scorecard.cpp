@@ -285,9 +285,20 @@ Json BuildScorecard(const Json& suite_run, const std::vector<Json>& episodes,
   }
   const bool has_nominal = expected.count(kNominal) > 0;
   if (has_nominal) {
-    const Tally& nom = axis_tally[kNominal];
-    for (const auto& [axis, _] : expected) {
+    for (const auto& [axis, tasks] : expected) {
       if (axis == kNominal) continue;
+      // Nominal on this axis's own tasks: an axis that runs a few of the suite's tasks is
+      // compared with those tasks unperturbed, not with every task's nominal episodes.
+      Tally nom;
+      Json nominal_tasks = Json::array();
+      for (const auto& [task, _] : tasks) {
+        if (!expected[kNominal].count(task)) continue;
+        const Tally& n = task_tally[kNominal][task];
+        nom.k += n.k;
+        nom.n += n.n;
+        nom.errors += n.errors;
+        nominal_tasks.push_back(task);
+      }
       const Tally& t = axis_tally[axis];
       Json drop;
       if (nom.n == 0 || t.n == 0) {
@@ -300,6 +311,8 @@ Json BuildScorecard(const Json& suite_run, const std::vector<Json>& episodes,
                 {"underpowered", lo <= 0.0 && hi >= 0.0 && (hi - lo) / 2 > underpowered_halfwidth}};
         if (nom.k == 0) drop["note"] = "no nominal success: a drop cannot show";
       }
+      drop["nominal"] = ScoreJson(nom);
+      drop["nominal_tasks"] = nominal_tasks;
       axes[axis]["drop_from_nominal"] = drop;
     }
   }

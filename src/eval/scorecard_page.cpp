@@ -158,17 +158,19 @@ void WriteScorecardPage(const Json& card, const std::filesystem::path& html) {
 
   if (!card["nominal"].is_null()) {
     page.Heading("Drop from nominal");
-    page.Paragraph("Nominal rate minus the axis's rate, with the 95% interval of that difference "
+    page.Paragraph("Nominal rate on the axis's own tasks minus the axis's rate, with the 95% "
+                   "interval of that difference "
                    "(Newcombe's hybrid score interval for two independent proportions). "
                    "Underpowered: the interval holds 0 and is wider than the suite's threshold "
                    "(half-width " + Format("%.2f", card["aggregation"]["underpowered_halfwidth"].get<double>()) +
                    "), so a drop of that size could hide in it.");
-    io::HtmlTable table{{"axis", "nominal", "axis", "drop (pp)", "95% interval (pp)", "underpowered"}, {}};
+    io::HtmlTable table{{"axis", "nominal (its tasks)", "axis", "drop (pp)", "95% interval (pp)", "underpowered"}, {}};
     for (const auto& axis : axes) {
       const Json& a = card["axes"][axis];
       if (!a.contains("drop_from_nominal")) continue;
       const Json& d = a["drop_from_nominal"];
-      table.rows.push_back({axis, RateCell(card["nominal"]), RateCell(a), Signed(d["drop"], "%+.1f"),
+      table.rows.push_back({axis, d.contains("nominal") ? RateCell(d["nominal"]) : "n/a",
+                            RateCell(a), Signed(d["drop"], "%+.1f"),
                             d["newcombe95"].is_null() ? "n/a" : Interval(d["newcombe95"], "%+.1f"),
                             d["underpowered"].get<bool>() ? "yes" : "no"});
     }

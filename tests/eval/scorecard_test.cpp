@@ -295,16 +295,23 @@ TEST(ScorecardTest, AnUnofficialRunIsNotRankedAndSaysWhy) {
 }
 
 TEST(ScorecardTest, DropsFromNominalWithNewcombeIntervalsAndUnderpower) {
-  // Nominal 18/20, viewpoint 2/8: a drop of 0.65 whose interval excludes 0.
-  const Json big = BuildScorecard(SuiteRun(), Episodes(9, 9, 2), std::nullopt, "s");
+  // The viewpoint axis runs open_drawer only, so its drop is from open_drawer's nominal 9/10,
+  // not from all of nominal (12/20, pick_up_bowl's 3/10 in it): 0.9 - 2/8 = 0.65, whose
+  // interval excludes 0.
+  const Json big = BuildScorecard(SuiteRun(), Episodes(9, 3, 2), std::nullopt, "s");
   const Json& d = big["axes"]["viewpoint"]["drop_from_nominal"];
   EXPECT_NEAR(d["drop"].get<double>(), 0.9 - 0.25, kExact);
-  const auto [lo, hi] = NewcombeDifference95(18, 20, 2, 8);
+  EXPECT_EQ(d["nominal"]["k"], 9);
+  EXPECT_EQ(d["nominal"]["n"], 10);
+  EXPECT_EQ(d["nominal_tasks"], Json::array({"open_drawer"}));
+  EXPECT_EQ(big["nominal"]["k"], 12);  // the card's nominal score stays every task's
+  const auto [lo, hi] = NewcombeDifference95(9, 10, 2, 8);
   EXPECT_EQ(d["newcombe95"], Json::array({lo, hi}));
   EXPECT_GT(lo, 0.0);
   EXPECT_FALSE(d["underpowered"].get<bool>());
   EXPECT_FALSE(big["axes"]["nominal"].contains("drop_from_nominal"));
-  // Nominal 12/20, viewpoint 4/8: the interval holds 0 and is far wider than +-0.10.
+  // open_drawer's nominal 6/10, viewpoint 4/8: the interval holds 0 and is far wider than
+  // +-0.10.
   const Json small = BuildScorecard(SuiteRun(), Episodes(6, 6, 4), std::nullopt, "s");
   const Json& s = small["axes"]["viewpoint"]["drop_from_nominal"];
   EXPECT_NEAR(s["drop"].get<double>(), 0.1, kExact);
