@@ -9,7 +9,9 @@ it depends on: a dataset by its recipe, the task file and the harness sources (s
 robots/, tasks/assets/); a checkpoint by its dataset's key, the variant's views, cues and
 training settings, the seed and the training scripts; an evaluation run by the checkpoint's key
 (or the reference server's arguments), the effective sweep, the task file, the harness sources
-and the server script. A stage whose key has a finished entry is skipped; an evaluation killed
+and the server script; a suite run (a study's `suite`) by the suite's sha256, its axes and shard,
+the routed checkpoints' keys, the harness sources and the server script. A stage whose key has
+a finished entry is skipped; an evaluation killed
 half-way resumes from its episodes.jsonl. Results of different settings never share an entry,
 and several studies share what they have in common (the calibration study reuses the
 novel-position checkpoints).
@@ -284,12 +286,7 @@ class Runner:
                            str(self.model_path(m["variant"], m["seed"])), "--batch-invariant"]
         if self.batch > 1:
             server_args = server_args + ["--max-batch", str(self.batch)]
-        serve_log, stats = stage.dir / "serve.log", stage.dir / "serve.json"
-        serve_log.unlink(missing_ok=True)
-        try:
-            server = ReferenceServer(server_args + ["--stats", str(stats)], serve_log)
-        except ServerError as e:
-            raise StageError(str(e)) from None
+        server, stats = self.serve(stage, server_args)
         with server:
             run_logged([self.binary, "eval", "--task", m["task"], "--sweep", sweep_file,
                         "--policy", server.url, "--out", stage.dir / "run",
@@ -299,6 +296,17 @@ class Runner:
             {"model_file": self.model_path(m["variant"], m["seed"]).name}
         return {"serve": summarize.serve_facts(json.loads(stats.read_text())), **served}
 
+    @staticmethod
+    def serve(stage, server_args):
+        """(a started serve_policy.py with `server_args`, logging to the stage's serve.log, the
+        path its --stats land at when it stops)."""
+        serve_log, stats = stage.dir / "serve.log", stage.dir / "serve.json"
+        serve_log.unlink(missing_ok=True)
+        try:
+            return ReferenceServer(server_args + ["--stats", str(stats)], serve_log), stats
+        except ServerError as e:
+            raise StageError(str(e)) from None
+
     def run_suite(self, stage):
         """serve_policy.py --route TASK=CHECKPOINT for each of the suite's tasks, `axisbench
         suite run` against it, then `suite score` under the variant's label."""
@@ -307,12 +315,7 @@ class Runner:
                        "--max-batch", str(self.batch)]
         for task, variant in m["routes"].items():
             server_args += ["--route", f"{task}={self.model_path(variant, m['seed'])}"]
-        serve_log, stats = stage.dir / "serve.log", stage.dir / "serve.json"
-        serve_log.unlink(missing_ok=True)
-        try:
-            server = ReferenceServer(server_args + ["--stats", str(stats)], serve_log)
-        except ServerError as e:
-            raise StageError(str(e)) from None
+        server, stats = self.serve(stage, server_args)
         run_dir = stage.dir / "run"
         with server:
             run_logged([self.binary, "suite", "run", "--suite", study_mod.resolve(suite["file"]),

@@ -283,10 +283,10 @@ def _check_suite(study, w, quick):
     for a in axes:
         suite_tasks += [t for t in suite["axes"][a]["tasks"] if t not in suite_tasks]
     share = spec.get("share", {})
-    if not isinstance(share, dict) or any(k not in suite_tasks for k in share):
+    every_task = {t for a in suite["axes"].values() for t in a.get("tasks", [])}
+    if not isinstance(share, dict) or any(k not in every_task for k in share):
         raise StudyError(f"{where}.share: an object TASK -> OTHER of the suite's tasks")
-    tasks = [t for t in [share.get(t, t) for t in suite_tasks]]
-    tasks = [t for i, t in enumerate(tasks) if t not in tasks[:i]]
+    tasks = list(dict.fromkeys(share.get(t, t) for t in suite_tasks))  # those with checkpoints
     prompts = {}
     for t in list(share) + tasks:
         try:

@@ -331,7 +331,7 @@ def suite_results(st, runner, out, binary):
     dest_root = out / "suite"
     if dest_root.exists():
         shutil.rmtree(dest_root)
-    entries = {}
+    entries, cards = {}, []
     for (base, seed), stage in runner.suite_runs.items():
         run, dest = stage.dir / "run", dest_root / f"{base}_seed{seed}"
         dest.mkdir(parents=True)
@@ -339,6 +339,7 @@ def suite_results(st, runner, out, binary):
             if (run / name).exists():
                 shutil.copyfile(run / name, dest / name)
         card = json.loads((run / "scorecard.json").read_text())
+        cards.append(str(dest / "scorecard.json"))
         entries[f"{base}_seed{seed}"] = {
             "variant": base, "seed": seed, "label": card["label"],
             "dir": os.path.relpath(dest, out), "episodes": card["episodes"],
@@ -347,9 +348,8 @@ def suite_results(st, runner, out, binary):
             "axes": {a: {k: card["axes"][a][k] for k in ("k", "n", "rate", "wilson95")}
                      for a in card["axes"]},
             "wall_s": stage.recorded()["wall_s"], "serve": stage.recorded().get("serve", {})}
-    subprocess.run([binary, "leaderboard", *(str(dest_root / e["dir"][len("suite/"):])
-                                             for e in entries.values()),
-                    "--out", str(dest_root)], check=True, stdout=subprocess.DEVNULL)
+    subprocess.run([binary, "leaderboard", *cards, "--out", str(dest_root)], check=True,
+                   stdout=subprocess.DEVNULL)
     return {"file": suite["file"], "name": suite["name"], "sha256": suite["sha256"],
             "axes": suite["axes"], "shard": suite.get("shard"), "entries": entries}
 
