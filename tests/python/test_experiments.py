@@ -166,6 +166,7 @@ def test_a_suite_study_routes_each_task_to_its_own_checkpoint_and_scores_the_sui
         d = out / e["dir"]
         card = json.loads((d / "scorecard.json").read_text())
         assert card["suite"]["sha256"] == frozen["sha256"] == summary["suite"]["sha256"]
+        assert card["suite"]["file"] == spec["suite"]["file"]  # no host path on the card
         assert card["label"] == e["label"] and e["label"] in md
         # the shard's episodes, paired across the variants by id, all on the quick axes
         got = sorted(card["outcomes"])

@@ -318,7 +318,8 @@ class Runner:
         server, stats = self.serve(stage, server_args)
         run_dir = stage.dir / "run"
         with server:
-            run_logged([self.binary, "suite", "run", "--suite", study_mod.resolve(suite["file"]),
+            # as the study names it (relative to the checkout, the cwd): the card records it
+            run_logged([self.binary, "suite", "run", "--suite", suite["file"],
                         "--policy", server.url, "--out", run_dir, "--workers", self.workers,
                         "--batch", self.batch, "--quiet", "--axes", ",".join(suite["axes"])] +
                        (["--shard", suite["shard"]] if "shard" in suite else []),
