@@ -3,6 +3,8 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "axisbench/core/resources.hpp"
+#include "axisbench/sim/urdf.hpp"
 #include "axisbench/task/task_spec.hpp"
 #include "predicates/builtin.hpp"
 
@@ -19,6 +21,7 @@ using core::JsonPath;
 constexpr PredicateType (*kBuiltins[])() = {
     predicates::Contact, predicates::Lift,   predicates::Place, predicates::Joint,
     predicates::Upright, predicates::Inside, predicates::Cover, predicates::All,
+    predicates::TcpNear, predicates::Grasped, predicates::Over,  predicates::ReleasedRow,
 };
 
 struct Table {
@@ -172,6 +175,15 @@ namespace predicates {
 void RequireObject(const TaskSpec& task, const std::string& name, const FieldScope& scope,
                    const char* key) {
   if (task.ObjectIndex(name) < 0) scope.Fail(key, "no object named '" + name + "' in `objects`");
+}
+
+void RequireArticulatedLink(const TaskSpec& task, int articulated, const std::string& link,
+                            const FieldScope& scope, const char* key) {
+  const auto urdf = core::ResolveResource(task.articulated[articulated].spec.urdf);
+  for (const auto& l : sim::LoadUrdf(urdf).links) {
+    if (l.name == link) return;
+  }
+  scope.Fail(key, "no link '" + link + "' in " + urdf.string());
 }
 
 void RequireTarget(const TaskSpec& task, const std::string& object, const std::string& target,

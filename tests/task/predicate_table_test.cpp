@@ -120,7 +120,8 @@ TEST_F(PredicateTableTest, ErrorsNameTheKeyPathInTheLoadersWords) {
   j["type"] = "object_below_z";
   EXPECT_EQ(ParseError(j),
             "tiny.json: success.type: unknown success type \"object_below_z\" (contact, lift, "
-            "place, joint, upright, inside, cover, all, object_above_z)");
+            "place, joint, upright, inside, cover, all, tcp_near, grasped, over, released, "
+            "object_above_z)");
   // A task changed in code is checked by the same rows.
   TaskSpec t = ParseTask(Task(AboveZJson()), "tiny.json");
   t.source.clear();
@@ -168,11 +169,12 @@ TEST_F(PredicateTableTest, RegistrationNamesAreUniqueAndUnregisteringRemovesTheR
 }
 
 TEST(BuiltinPredicateTest, EveryShippedTypeIsARowInOrder) {
-  const std::vector<std::string> builtins = {"contact", "lift",   "place", "joint",
-                                             "upright", "inside", "cover", "all"};
+  const std::vector<std::string> builtins = {"contact", "lift",     "place",   "joint",
+                                             "upright", "inside",   "cover",   "all",
+                                             "tcp_near", "grasped", "over",    "released"};
   const std::vector<std::string> names = PredicateNames();
   ASSERT_GE(names.size(), builtins.size());
-  EXPECT_EQ(std::vector<std::string>(names.begin(), names.begin() + 8), builtins);
+  EXPECT_EQ(std::vector<std::string>(names.begin(), names.begin() + builtins.size()), builtins);
 }
 
 }  // namespace

@@ -66,6 +66,39 @@ struct CoverParams {
   double max_speed = 0.02;     // m/s
 };
 
+// The stage predicates (tasks/stages/: where an episode got to, not whether it succeeded).
+
+// tcp_near: the TCP within `radius` of `object`'s centre of mass, or of link `link` of
+// articulated object `articulated` (exactly one of the two).
+struct TcpNearParams {
+  std::string object;
+  std::string articulated;
+  std::string link;     // with articulated: the link whose origin is the point
+  double radius = 0.05;  // m
+};
+
+// grasped: both fingers within contact_distance of `object` (or of articulated object
+// `articulated`, any link) and, with off_table, `object` not touching the table.
+struct GraspedParams {
+  std::string object;
+  std::string articulated;
+  bool off_table = true;  // only for an object: it must not touch the table
+};
+
+// over: `object`'s COM over `target`'s footprint (as place, but neither at rest nor released).
+struct OverParams {
+  std::string object;
+  std::string target;             // an object of the task, or an articulated object with target_link
+  std::string target_link;        // on an articulated object: the link at the disc's centre
+  double target_radius = 0.05;    // on an articulated object: m, the disc's radius
+  double footprint_margin = 0.0;  // m the footprint is shrunk by (> 0 stricter)
+};
+
+// released: the gripper does not touch `object`.
+struct ReleasedParams {
+  std::string object;
+};
+
 // all: every member predicate at once (their hold_steps unused).
 struct AllParams {
   std::vector<SuccessSpec> all;

@@ -20,6 +20,11 @@ PredicateType Upright();
 PredicateType Inside();
 PredicateType Cover();
 PredicateType All();
+// The stage predicates (tasks/stages/).
+PredicateType TcpNear();
+PredicateType Grasped();
+PredicateType Over();
+PredicateType ReleasedRow();
 
 // Bounds the rows' field lists share (values outside are typos, not experiments).
 inline constexpr double kMaxHeight = 2.0;      // m, heights above the table
@@ -35,6 +40,42 @@ void RequireObject(const TaskSpec& task, const std::string& name, const core::Fi
 // The same for a target, which must also differ from `object`.
 void RequireTarget(const TaskSpec& task, const std::string& object, const std::string& target,
                    const core::FieldScope& scope);
+
+// Throws at `key` unless `link` is a link of articulated object `articulated` (an index into
+// task.articulated) in its URDF.
+void RequireArticulatedLink(const TaskSpec& task, int articulated, const std::string& link,
+                            const core::FieldScope& scope, const char* key);
+
+// The fields of a predicate about an object over a target (place, over): object, target,
+// target_link and target_radius (an articulated target), footprint_margin.
+template <typename P>
+core::FieldList<P> TargetFields() {
+  return core::FieldList<P>()
+      .String("object", &P::object, core::kAnyString, "an object of the task")
+      .Required()
+      .String("target", &P::target, core::kAnyString,
+              "an object, or an articulated object with target_link")
+      .Required()
+      .String("target_link", &P::target_link, core::kAnyString,
+              "articulated target: the link at the disc's centre")
+      .When([](const P& p) { return !p.target_link.empty(); })
+      .Number("target_radius", &P::target_radius, core::Range::Closed(1e-3, kMaxObjectSize),
+              "articulated target: m, the disc's radius")
+      .When([](const P& p) { return !p.target_link.empty(); })
+      .Number("footprint_margin", &P::footprint_margin, core::Range::Closed(-kMaxMargin, kMaxMargin),
+              "m the footprint is shrunk by");
+}
+
+// The reference checks of TargetFields: the object, and the target (an object other than it, or
+// an articulated object with a target_link of its URDF and a target_radius).
+void ResolveTarget(const std::string& object, const std::string& target,
+                   const std::string& target_link, const TaskSpec& task,
+                   const core::FieldScope& scope);
+
+// Object i's COM over the target's footprint (a task object's disc or rotated rectangle shrunk
+// by margin, or the disc of target_radius - margin about target_link of an articulated target).
+bool OverTarget(const sim::World& w, int i, const std::string& target,
+                const std::string& target_link, double target_radius, double margin);
 
 // The gripper is not within contact_distance of object i.
 inline bool Released(const sim::World& w, int i, double contact_distance) {

@@ -1,7 +1,5 @@
 // place: `object`'s COM over `target`'s footprint (a task object's disc or rotated rectangle,
 // or a disc about a link of an articulated object), at rest, released.
-#include "axisbench/core/resources.hpp"
-#include "axisbench/sim/urdf.hpp"
 #include "axisbench/task/placement.hpp"
 #include "builtin.hpp"
 
@@ -13,53 +11,10 @@ using core::Range;
 
 const core::FieldList<PlaceParams>& Fields() {
   static const core::FieldList<PlaceParams> list =
-      core::FieldList<PlaceParams>()
-          .String("object", &PlaceParams::object, core::kAnyString, "an object of the task")
-          .Required()
-          .String("target", &PlaceParams::target, core::kAnyString,
-                  "an object, or an articulated object with target_link")
-          .Required()
-          .String("target_link", &PlaceParams::target_link, core::kAnyString,
-                  "articulated target: the link at the disc's centre")
-          .When([](const PlaceParams& p) { return !p.target_link.empty(); })
-          .Number("target_radius", &PlaceParams::target_radius, Range::Closed(1e-3, kMaxObjectSize),
-                  "articulated target: m, the disc's radius")
-          .When([](const PlaceParams& p) { return !p.target_link.empty(); })
-          .Number("footprint_margin", &PlaceParams::footprint_margin,
-                  Range::Closed(-kMaxMargin, kMaxMargin), "m the footprint is shrunk by")
-          .Number("max_speed", &PlaceParams::max_speed, Range::Closed(kMinSpeed, kMaxSpeed),
-                  "m/s, COM speed at rest");
+      TargetFields<PlaceParams>().Number("max_speed", &PlaceParams::max_speed,
+                                         Range::Closed(kMinSpeed, kMaxSpeed),
+                                         "m/s, COM speed at rest");
   return list;
-}
-
-void Resolve(const SuccessSpec& s, const TaskSpec& task, const FieldScope& scope) {
-  const PlaceParams& p = s.Params<PlaceParams>();
-  RequireObject(task, p.object, scope, "object");
-  const bool reading = scope.json() != nullptr;
-  if (const int a = task.ArticulatedIndex(p.target); a >= 0) {
-    // A disc about a link of an articulated object (a stove's burner).
-    if (reading && !scope.Given("target_link"))
-      scope.Fail("target_link", "required key is missing");
-    if (p.target_link.empty()) scope.Fail("target_link", "must not be empty");
-    const auto urdf = core::ResolveResource(task.articulated[a].spec.urdf);
-    bool found = false;
-    for (const auto& l : sim::LoadUrdf(urdf).links) found = found || l.name == p.target_link;
-    if (!found) scope.Fail("target_link", "no link '" + p.target_link + "' in " + urdf.string());
-    if (reading && !scope.Given("target_radius")) {
-      scope.Fail("target_radius", "required key is missing");
-    }
-    return;
-  }
-  if (task.ObjectIndex(p.target) < 0) {
-    scope.Fail("target", "no object named '" + p.target + "' in `objects` or `articulated`");
-  }
-  for (const char* key : {"target_link", "target_radius"}) {
-    if (scope.Given(key)) scope.Fail(key, "only for a target that names an articulated object");
-  }
-  if (!p.target_link.empty()) {
-    scope.Fail("target_link", "only for a target that names an articulated object");
-  }
-  RequireTarget(task, p.object, p.target, scope);
 }
 
 // Whether p_W lies over the target's footprint (about its body z axis) shrunk by margin.
@@ -76,26 +31,59 @@ bool OverFootprint(const sim::ObjectSpec& target, const core::Pose& X_WT,
 bool Satisfied(const SuccessSpec& s, const sim::World& w) {
   const PlaceParams& p = s.Params<PlaceParams>();
   const int i = w.ObjectIndex(p.object);
-  if (!p.target_link.empty()) {
-    const core::Pose X_WL = w.ArticulatedLinkPose(w.ArticulatedIndex(p.target), p.target_link);
-    const Eigen::Vector2d d =
-        w.ObjectPose(i).translation().head<2>() - X_WL.translation().head<2>();
-    return d.norm() <= p.target_radius - p.footprint_margin && AtRest(w, i, p.max_speed) &&
-           Released(w, i, s.contact_distance);
-  }
-  const int t = w.ObjectIndex(p.target);
-  if (!OverFootprint(w.spec().objects[t], w.ObjectPose(t), w.ObjectPose(i).translation(),
-                     p.footprint_margin)) {
-    return false;
-  }
-  return AtRest(w, i, p.max_speed) && Released(w, i, s.contact_distance);
+  return OverTarget(w, i, p.target, p.target_link, p.target_radius, p.footprint_margin) &&
+         AtRest(w, i, p.max_speed) && Released(w, i, s.contact_distance);
 }
 
 }  // namespace
 
+void ResolveTarget(const std::string& object, const std::string& target,
+                   const std::string& target_link, const TaskSpec& task, const FieldScope& scope) {
+  RequireObject(task, object, scope, "object");
+  const bool reading = scope.json() != nullptr;
+  if (const int a = task.ArticulatedIndex(target); a >= 0) {
+    // A disc about a link of an articulated object (a stove's burner).
+    if (reading && !scope.Given("target_link"))
+      scope.Fail("target_link", "required key is missing");
+    if (target_link.empty()) scope.Fail("target_link", "must not be empty");
+    RequireArticulatedLink(task, a, target_link, scope, "target_link");
+    if (reading && !scope.Given("target_radius")) {
+      scope.Fail("target_radius", "required key is missing");
+    }
+    return;
+  }
+  if (task.ObjectIndex(target) < 0) {
+    scope.Fail("target", "no object named '" + target + "' in `objects` or `articulated`");
+  }
+  for (const char* key : {"target_link", "target_radius"}) {
+    if (scope.Given(key)) scope.Fail(key, "only for a target that names an articulated object");
+  }
+  if (!target_link.empty()) {
+    scope.Fail("target_link", "only for a target that names an articulated object");
+  }
+  RequireTarget(task, object, target, scope);
+}
+
+bool OverTarget(const sim::World& w, int i, const std::string& target,
+                const std::string& target_link, double target_radius, double margin) {
+  if (!target_link.empty()) {
+    const core::Pose X_WL = w.ArticulatedLinkPose(w.ArticulatedIndex(target), target_link);
+    const Eigen::Vector2d d =
+        w.ObjectPose(i).translation().head<2>() - X_WL.translation().head<2>();
+    return d.norm() <= target_radius - margin;
+  }
+  const int t = w.ObjectIndex(target);
+  return OverFootprint(w.spec().objects[t], w.ObjectPose(t), w.ObjectPose(i).translation(), margin);
+}
+
 PredicateType Place() {
   return PredicateRow<PlaceParams>("place", "`object` at rest over `target`'s footprint, released",
-                                   Fields(), Satisfied, Resolve,
+                                   Fields(), Satisfied,
+                                   [](const SuccessSpec& s, const TaskSpec& task,
+                                      const FieldScope& scope) {
+                                     const PlaceParams& p = s.Params<PlaceParams>();
+                                     ResolveTarget(p.object, p.target, p.target_link, task, scope);
+                                   },
                                    [](const SuccessSpec& s, const TaskSpec&) {
                                      const PlaceParams& p = s.Params<PlaceParams>();
                                      ExpertRole r;
