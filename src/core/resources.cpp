@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <vector>
 
 #include "axisbench/core/error.hpp"
 
@@ -40,12 +41,54 @@ std::string FirstLine(const std::string& command) {
 }
 }  // namespace
 
-std::string SourceCommit() {
-  const std::string git = "git -C '" + std::string(AXISBENCH_SOURCE_ROOT) + "' ";
+namespace {
+// Every line a shell command prints (none if it fails).
+std::vector<std::string> Lines(const std::string& command) {
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(::popen(command.c_str(), "r"), ::pclose);
+  std::vector<std::string> lines;
+  if (!pipe) return lines;
+  std::string line;
+  for (int c; (c = std::fgetc(pipe.get())) != EOF;) {
+    if (c != '\n') {
+      line.push_back(static_cast<char>(c));
+      continue;
+    }
+    lines.push_back(std::move(line));
+    line.clear();
+  }
+  if (!line.empty()) lines.push_back(std::move(line));
+  return lines;
+}
+}  // namespace
+
+SourceTree DescribeSourceTree() { return DescribeSourceTree(AXISBENCH_SOURCE_ROOT); }
+
+SourceTree DescribeSourceTree(const std::filesystem::path& root) {
+  constexpr size_t kMaxListed = 20;
+  const std::string git = "git -C '" + root.string() + "' ";
+  SourceTree tree;
   const std::string commit = FirstLine(git + "rev-parse HEAD 2>/dev/null");
-  if (commit.empty()) return "unknown";
-  const bool dirty = !FirstLine(git + "status --porcelain --untracked-files=no 2>/dev/null").empty();
-  return commit + (dirty ? "-dirty" : "");
+  if (commit.empty()) return tree;
+  tree.commit = commit;
+  tree.clean = true;
+  // Porcelain v1: "XY path" or "XY from -> to"; paths relative to the top of the tree.
+  for (const auto& line : Lines(git + "status --porcelain=v1 2>/dev/null")) {
+    if (line.size() < 4) continue;
+    std::string path = line.substr(3);
+    if (const auto arrow = path.find(" -> "); arrow != std::string::npos) {
+      path = path.substr(arrow + 4);
+    }
+    if (path.rfind("results/", 0) == 0 || path.rfind("\"results/", 0) == 0) continue;
+    tree.clean = false;
+    if (tree.modified.size() < kMaxListed) tree.modified.push_back(path);
+  }
+  return tree;
+}
+
+std::string SourceCommit() {
+  const SourceTree tree = DescribeSourceTree();
+  if (tree.commit == "unknown") return tree.commit;
+  return tree.commit + (tree.clean ? "" : "-dirty");
 }
 
 }  // namespace axisbench::core

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace axisbench::core {
 
@@ -17,8 +18,20 @@ std::filesystem::path ResolveResource(const std::filesystem::path& path);
 // The harness version string (CMake project version).
 std::string Version();
 
-// The git commit of the source tree this build came from, "-dirty" appended when tracked files
-// differ from it; "unknown" outside a git checkout.
+// The state of the source tree this build came from (AXISBENCH_SOURCE_ROOT, not the run's
+// resource root): its git commit and whether anything outside `results/` differs from it.
+// Changes under results/ do not count: studies write their results there while they run.
+struct SourceTree {
+  std::string commit = "unknown";      // HEAD; "unknown" outside a git checkout
+  bool clean = false;                  // no change outside results/ (false when unknown)
+  std::vector<std::string> modified;   // the changed paths outside results/ (tracked files
+                                       // changed, and untracked files not ignored), at most 20
+};
+SourceTree DescribeSourceTree();
+// The same for the git checkout at `root` (a test's repository).
+SourceTree DescribeSourceTree(const std::filesystem::path& root);
+
+// DescribeSourceTree()'s commit, "-dirty" appended unless the tree is clean.
 std::string SourceCommit();
 
 }  // namespace axisbench::core
