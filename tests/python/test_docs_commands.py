@@ -69,24 +69,26 @@ SUBSTITUTIONS = [
     (r"(bench physics --json)$", r"\1 --steps 20 --repeats 1", "physics: 20 steps, once"),
     (r"(bench render)( --cues \S+)?$", r"\1\2 --observations 4 --repeats 1",
      "render: 4 observations, once"),
-    (r"(bench policy --json) --loop-episodes 64$", r"\1 --loop-episodes 2 --loop-steps 5 --repeats 1",
+    (r"(bench policy --json) --loop-episodes 64$",
+     r"\1 --loop-episodes 2 --loop-steps 5 --repeats 1",
      "policy: 2 closed-loop episodes of 5 steps, once"),
     (r"(bench demo --task \S+)$", r"\1 --episodes 2", "demo throughput: 2 demonstrations"),
-    (r"(bench batch --latency-ms 50) --episodes 64 --steps 30$", r"\1 --episodes 4 --steps 5 --batch 1,4 --workers 1",
+    (r"(bench batch --latency-ms 50) --episodes 64 --steps 30$",
+     r"\1 --episodes 4 --steps 5 --batch 1,4 --workers 1",
      "batched queries: 4 episodes of 5 steps, K = 1 and 4, one worker"),
     (r"^scripts/fuzz\.sh$", "scripts/fuzz.sh 2000", "10^6 fuzz inputs -> 2000"),
     (r"(scripts/soak\.py) --episodes 1000 --workers 2 --steps 20$",
      r"\1 --episodes 300 --workers 2 --steps 5 --warmup-frac 0.3 --max-growth-pct 100",
      "the soak's 1000 episodes of 20 steps -> 300 of 5, enough for a memory sample in each "
      "window it compares (sampled every 0.5 s; warm-up the first 30 %, since in a run this "
-     "short a worker may not be up after the first 10 %); every episode must still be recorded once "
-     "without an error, but a run of seconds cannot measure growth (the server's memory moved "
+     "short a worker may not be up after the first 10 %); every episode must still be recorded "
+     "once without an error, but a run of seconds cannot measure growth (the server's memory moved "
      "8 % in one 7 s trial), so the growth limit is lifted"),
     (r"/shared/runs/", "runs/", "a cluster's shared filesystem -> the block's directory"),
     (r"valgrind --tool=callgrind --callgrind-out-file=\S+ ", "",
-     "the profiling run without valgrind (the shim still preloaded): under callgrind even one "
-     "episode of one worker took 38 s of CPU (73 s wall) on the loaded 2-core machine, and the "
-     "recipe's two workers four times that, past CI's budget"),
+     "the profiling run without valgrind (the shim still preloaded): under callgrind one episode "
+     "of one worker took 38 s of CPU (73 s wall) on the loaded 2-core machine, and this block "
+     "(2 episodes, 2 workers) over 4 minutes, past CI's budget"),
 ]
 
 _SERVER = r"^(/usr/bin/python3 )?scripts/serve_policy\.py (?!.*--help)(?P<args>.*?)(\s*&)?$"
@@ -107,7 +109,8 @@ RULES = [
     ("axisbench", _AXISBENCH, "run"),
     ("tool", r"^(/usr/bin/python3 )?scripts/(inspect_demos|train_bc|cue_gallery|soak)\.py( |$)",
      "run"),
-    ("fuzz", r"^scripts/fuzz\.sh( |$)", "run (the fuzzer built once, in the checkout's build-fuzz/)"),
+    ("fuzz", r"^scripts/fuzz\.sh( |$)",
+     "run (the fuzzer built once, in the checkout's build-fuzz/)"),
     # The profiling recipe of docs/benchmarks.md.
     ("shell", r"^mkdir -p [\w/]+$", "run"),
     ("shell", r"^printf '[^']*' > prof/\S+$", "run"),
@@ -295,8 +298,11 @@ def run_block(commands, workdir, zero_server):
             output = (proc.stdout + proc.stderr)[-3000:]
             assert proc.returncode == 0, (f"{c.where}: exit {proc.returncode}\n  as documented: "
                                           f"{c.text}\n  as run: {text}\n{output}")
-            if rule == "slurm":
+            if rule == "slurm":  # a job array and the job that merges (or scores) it
                 assert proc.stdout.strip().splitlines()[-1].startswith("submitted array"), output
+                submitted = log.read_text().splitlines()
+                assert len(submitted) >= 2 and "--array=0-" in submitted[-2], submitted
+                assert "--dependency=afterok:" in submitted[-1], submitted
             out = out_path(text)
             if out:
                 assert (workdir / out).exists(), f"{c.where}: --out {out} was not written\n{output}"
