@@ -26,6 +26,17 @@ std::filesystem::path ResolveResource(const std::filesystem::path& path) {
                    ResourceRoot().string() + ")");
 }
 
+std::string PortablePath(const std::filesystem::path& path) {
+  std::error_code ec;
+  const auto abs = std::filesystem::weakly_canonical(std::filesystem::absolute(path), ec);
+  const auto root = std::filesystem::weakly_canonical(ResourceRoot(), ec);
+  if (!ec) {
+    const auto rel = abs.lexically_relative(root);
+    if (!rel.empty() && *rel.begin() != "..") return rel.generic_string();
+  }
+  return path.generic_string();
+}
+
 std::string Version() { return AXISBENCH_VERSION; }
 
 namespace {

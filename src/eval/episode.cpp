@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 #include <deque>
+#include <optional>
 
 #include "axisbench/core/error.hpp"
 #include "axisbench/task/success.hpp"
@@ -40,6 +41,7 @@ struct Episode::State {
   EpisodeOptions options;
   StepCallback on_step;
   task::SuccessTracker tracker;
+  std::optional<task::StageTracker> stages;  // with options.stages
   int max_steps;
   std::deque<policy::Action> queue;
   const Frame* frame = nullptr;  // this step's observation, until its action is executed
@@ -57,6 +59,10 @@ Episode::Episode(sim::World& world, Observer& observer, const task::TaskSpec& ta
           .max_steps = options.max_steps >= 0 ? options.max_steps : task.max_steps,
           .queue = {}})) {
   stats_.actions_hash = kFnv1aOffset;
+  if (options.stages != nullptr) {
+    s_->stages.emplace(task, *options.stages);
+    s_->stages->Begin(world);
+  }
 }
 
 Episode::~Episode() = default;
@@ -82,7 +88,9 @@ void Episode::Advance() {
     s.world->Step(a);
     s.frame = nullptr;
     ++stats_.steps;
-    if (s.tracker.Update(*s.world) && stats_.success_step < 0) {
+    const bool success = s.tracker.Update(*s.world);
+    if (s.stages) s.stages->Update(*s.world, s.tracker);
+    if (success && stats_.success_step < 0) {
       stats_.success = true;
       stats_.success_step = stats_.steps;
       if (s.options.stop_at_success) return End();
@@ -127,8 +135,26 @@ void Episode::Fail(std::string error) {
 }
 
 void Episode::End() {
-  stats_.wall_s = MsSince(s_->t0) / 1000.0;
+  State& s = *s_;
+  stats_.success_at_end = s.tracker.consecutive() > 0;
+  if (s.stages) {
+    s.stages->Finish(*s.world, s.tracker);
+    const auto& names = s.stages->stages().stages;
+    stats_.stages.clear();
+    for (size_t k = 0; k < names.size(); ++k) {
+      stats_.stages.push_back({names[k].name, s.stages->outcomes()[k]});
+    }
+    stats_.furthest_stage = s.stages->furthest();
+  }
+  stats_.wall_s = MsSince(s.t0) / 1000.0;
   phase_ = Phase::kEnded;
+}
+
+int Episode::furthest_stage() const { return s_->stages ? s_->stages->furthest() : -1; }
+
+std::string Episode::furthest_stage_name() const {
+  const int k = furthest_stage();
+  return k < 0 ? "" : s_->stages->stages().stages[k].name;
 }
 
 EpisodeStats RunEpisode(sim::World& world, Observer& observer, policy::Policy& policy,

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <optional>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -15,6 +16,7 @@
 #include <sstream>
 
 #include "axisbench/core/error.hpp"
+#include "axisbench/core/resources.hpp"
 #include "axisbench/eval/episode.hpp"
 #include "axisbench/eval/provenance.hpp"
 #include "axisbench/eval/report.hpp"
@@ -48,10 +50,23 @@ core::Json SweepEpisodeRecord(const SweepSpec& sweep, const EpisodeSpec& e) {
 
 }  // namespace
 
+core::Json StagesRecord(const task::StageList& stages) {
+  core::Json j = {{"names", stages.Names()}, {"file", nullptr}, {"fnv1a64", nullptr}};
+  if (!stages.source.empty()) {
+    std::ifstream in(stages.source, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    j["file"] = core::PortablePath(stages.source);
+    j["fnv1a64"] = HashHex(Fnv1a(bytes));
+  }
+  return j;
+}
+
 core::Json EpisodeOutcome(const EpisodeStats& s) {
   double mean = 0;
   for (double l : s.latency_ms) mean += l / static_cast<double>(s.latency_ms.size());
-  return {{"success", s.success},
+  core::Json out = {{"success", s.success},
+          {"success_once", s.success},
+          {"success_at_end", s.success_at_end},
           {"steps", s.steps},
           {"success_step", s.success_step},
           {"queries", s.queries},
@@ -60,6 +75,21 @@ core::Json EpisodeOutcome(const EpisodeStats& s) {
                           {"p95", Quantile(s.latency_ms, 0.95)}}},
           {"actions_hash", HashHex(s.actions_hash)},
           {"error", s.error.empty() ? core::Json(nullptr) : core::Json(s.error)}};
+  if (!s.stages.empty()) {
+    core::Json stages = core::Json::array();
+    for (const auto& [name, o] : s.stages) {
+      stages.push_back(
+          {{"name", name},
+           {"first_step", o.first_step >= 0 ? core::Json(o.first_step) : core::Json(nullptr)},
+           {"at_reset", o.at_reset},
+           {"at_end", o.at_end}});
+    }
+    out["stages"] = std::move(stages);
+    out["furthest_stage"] = s.furthest_stage >= 0 ? core::Json(s.stages[s.furthest_stage].name)
+                                                  : core::Json(nullptr);
+    out["furthest_stage_index"] = s.furthest_stage;
+  }
+  return out;
 }
 
 namespace {
@@ -258,6 +288,7 @@ WorkerResult RunWorker(const EvalOptions& o, const EpisodePlan& plan, const std:
   EpisodeOptions eo;
   eo.max_steps = plan.max_steps;
   eo.replan_steps = plan.replan_steps;
+  eo.stages = plan.stages;
 
   std::vector<Group> groups(batched ? 2 : 1);
   for (Group& g : groups) {
@@ -603,6 +634,7 @@ EvalSummary RunEvaluation(const EvalOptions& o) {
                                     task.cues));
   }
   EnumerateEpisode(task, sweep, 0);  // validates the grid object before any work
+  const task::StageList stages = task::LoadStages(task);  // a bad stage file fails here
 
   EvalSummary summary;
   std::vector<int> todo;
@@ -631,11 +663,13 @@ EvalSummary RunEvaluation(const EvalOptions& o) {
       {"shard", std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count)},
       {"workers", o.workers},
       {"batch", o.batch},
+      {"stages", StagesRecord(stages)},
       {"machine", DescribeRunHost()}};
   core::WriteJsonFile(o.out / "config.json", config);
 
-  const PlanOutcome total = RunPlan(o, SweepPlan(task, sweep), todo, summary.already_done,
-                                    summary.total);
+  EpisodePlan plan = SweepPlan(task, sweep);
+  plan.stages = &stages;
+  const PlanOutcome total = RunPlan(o, plan, todo, summary.already_done, summary.total);
   const fs::path episodes = o.out / kEpisodesFile;
   for (const auto& rec : ReadEpisodes(o.out)) {
     if (!done.count(rec["index"].get<int>())) {

@@ -764,6 +764,14 @@ SuiteRunSummary RunSuite(const fs::path& suite_file, const SuiteRunOptions& opti
     todo[e.task].push_back(e.index);
   }
 
+  // Tasks and their stage lists, before anything runs: a bad stage file is an input error.
+  std::map<std::string, task::TaskSpec> tasks;
+  std::map<std::string, task::StageList> stages;
+  for (const auto& e : suite.episodes) {
+    if (tasks.count(e.task)) continue;
+    const auto& t = tasks.emplace(e.task, task::LoadTask(core::ResolveResource(e.task_file))).first->second;
+    stages.emplace(e.task, task::LoadStages(t));
+  }
   if (!todo.empty()) ProbePolicyServer(o);
   // Before the first episode: does this machine render and simulate as the suite's did? (In a
   // child process, as is the renderer's description.)
@@ -788,19 +796,28 @@ SuiteRunSummary RunSuite(const fs::path& suite_file, const SuiteRunOptions& opti
     summary.official = false;
     summary.unofficial_reasons = fp.mismatches;
   }
+  // A card from a modified harness is not ranked: changes under results/ alone do not count.
+  const core::SourceTree tree = core::DescribeSourceTree();
+  if (!tree.clean) {
+    std::string what = "harness tree modified (";
+    for (size_t k = 0; k < tree.modified.size(); ++k) what += (k ? ", " : "") + tree.modified[k];
+    summary.official = false;
+    summary.unofficial_reasons.push_back(
+        tree.commit == "unknown" ? "harness commit unknown (not a git checkout)" : what + ")");
+  }
   const RunLock lock(o.out);
   const std::set<int> done = PrepareResume(o.out);
 
   // The policy's metadata (the first worker records it) and the renderer's description.
-  std::map<std::string, task::TaskSpec> tasks;
-  for (const auto& e : suite.episodes) {
-    if (!tasks.count(e.task)) tasks.emplace(e.task, task::LoadTask(core::ResolveResource(e.task_file)));
-  }
   Json provenance = DescribeRunHost();
   provenance["renderer"] = checked.at("renderer");
   provenance["commit"] = core::SourceCommit();
+  provenance["harness_tree"] = {{"commit", tree.commit}, {"clean", tree.clean},
+                                {"modified", tree.modified}};
+  Json stage_records = Json::object();
+  for (const auto& [name, list] : stages) stage_records[name] = StagesRecord(list);
   const Json spec_json = core::ReadJsonFile(suite_file);
-  Json run = {{"suite", {{"name", suite.spec.name}, {"sha256", suite.sha256}, {"file", suite_file.string()}}},
+  Json run = {{"suite", {{"name", suite.spec.name}, {"sha256", suite.sha256}, {"file", core::PortablePath(suite_file)}}},
               {"counts", counts},
               {"axes_run", axes.empty() ? Json(nullptr) : Json(options.axes)},
               {"shard", std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count)},
@@ -811,6 +828,7 @@ SuiteRunSummary RunSuite(const fs::path& suite_file, const SuiteRunOptions& opti
               {"provenance", provenance},
               {"constants", spec_json.at("protocol")},
               {"aggregation", suite.spec.aggregation},
+              {"stages", stage_records},
               {"workers", o.workers},
               {"batch", o.batch}};
   core::WriteJsonFile(o.out / "suite_run.json", run);
@@ -827,6 +845,7 @@ SuiteRunSummary RunSuite(const fs::path& suite_file, const SuiteRunOptions& opti
     const SuiteEpisode& first = *by_index.begin()->second;
     plan.max_steps = first.max_steps;
     plan.replan_steps = first.replan_steps;
+    plan.stages = &stages.at(name);
     plan.setup = [&suite](int index) { return suite.episodes[index].setup; };
     plan.describe = [&suite](int index) {
       const SuiteEpisode& e = suite.episodes[index];

@@ -121,6 +121,23 @@ TEST_F(EvaluateTest, OracleSucceedsZeroFailsAndTheReportCountsTheEpisodes) {
     ++cells[{e["cell"][0].get<int>(), e["cell"][1].get<int>()}];
   }
   EXPECT_EQ(n, 16);
+  // Every record carries the task's stages (tasks/stages/pick_up_bowl.json: reach, contact); a
+  // success reached both, in order, and success is success_once.
+  const Json config = core::ReadJsonFile(dir_ / "oracle" / "config.json");
+  EXPECT_EQ(config["stages"]["names"], Json({"reach", "contact"}));
+  EXPECT_EQ(config["stages"]["file"], "tasks/stages/pick_up_bowl.json");
+  for (const auto& e : ReadEpisodes(dir_ / "oracle")) {
+    ASSERT_EQ(e["stages"].size(), 2u) << e.dump();
+    EXPECT_EQ(e["success_once"], e["success"]);
+    if (!e["success"].get<bool>()) continue;
+    EXPECT_EQ(e["furthest_stage"], "contact");
+    EXPECT_EQ(e["furthest_stage_index"], 1);
+    EXPECT_LE(e["stages"][0]["first_step"].get<int>(), e["stages"][1]["first_step"].get<int>());
+    // The contact stage is the task's success, counted in steps executed before it (the
+    // record's success_step counts the step itself).
+    EXPECT_EQ(e["stages"][1]["first_step"].get<int>() + 1, e["success_step"].get<int>());
+    EXPECT_TRUE(e["success_at_end"].get<bool>()) << "the episode stops at success";
+  }
   EXPECT_EQ(report["overall"]["episodes"].get<int>(), n);
   EXPECT_EQ(report["overall"]["successes"].get<int>(), k);
   EXPECT_EQ(report["in_distribution"]["episodes"].get<int>(), inside);
@@ -145,6 +162,12 @@ TEST_F(EvaluateTest, OracleSucceedsZeroFailsAndTheReportCountsTheEpisodes) {
   const Json zr = core::ReadJsonFile(dir_ / "zero" / "report.json");
   EXPECT_EQ(zr["overall"]["successes"].get<int>(), 0);
   EXPECT_EQ(zr["overall"]["episodes"].get<int>(), 16);
+  for (const auto& e : ReadEpisodes(dir_ / "zero")) {
+    EXPECT_TRUE(e["furthest_stage"].is_null()) << e.dump();
+    EXPECT_EQ(e["furthest_stage_index"], -1);
+    EXPECT_FALSE(e["success_at_end"].get<bool>());
+    for (const auto& st : e["stages"]) EXPECT_TRUE(st["first_step"].is_null()) << e.dump();
+  }
 
   // compare writes a difference heatmap and a table.
   const auto c = testing::RunProcess({AXISBENCH_BINARY, "report", (dir_ / "zero").string(),

@@ -15,6 +15,10 @@ std::filesystem::path ResourceRoot();
 // ResourceRoot()/path. Throws InputError naming the path if neither exists.
 std::filesystem::path ResolveResource(const std::filesystem::path& path);
 
+// `path` as a record that travels: relative to ResourceRoot() where it lies under it (generic
+// form, e.g. "tasks/stages/pick_up_bowl.json"), else as given.
+std::string PortablePath(const std::filesystem::path& path);
+
 // The harness version string (CMake project version).
 std::string Version();
 

@@ -16,6 +16,7 @@
 #include "axisbench/policy/policy.hpp"
 #include "axisbench/sim/world.hpp"
 #include "axisbench/task/expert.hpp"
+#include "axisbench/task/stages.hpp"
 #include "axisbench/task/task_spec.hpp"
 
 namespace axisbench::eval {
@@ -34,10 +35,20 @@ struct EpisodeOptions {
   bool render = true;           // false: frames carry no images (policies that need none)
   bool build_observation = true;  // false: the policy gets an empty map (in-process expert)
   int64_t episode_id = -1;  // sent as the observation's episode key; -1: not sent
+  // The task's stages to track (task/stages.hpp; must outlive the episode); null: none.
+  const task::StageList* stages = nullptr;
+};
+
+// One stage's outcome in a finished episode, with its name.
+struct StageRecord {
+  std::string name;
+  task::StageOutcome outcome;
 };
 
 struct EpisodeStats {
-  bool success = false;
+  bool success = false;   // success once: the task's condition held for its hold_steps at some
+                          // step (latched; with stop_at_success the episode ends there)
+  bool success_at_end = false;  // the condition held after the last executed step
   int steps = 0;          // control steps executed
   int success_step = -1;  // steps executed when success was first reported, -1 if never
   std::string error;      // non-empty if the episode ended by an error (policy, action)
@@ -45,6 +56,8 @@ struct EpisodeStats {
   std::vector<double> latency_ms;  // per policy call, wall clock
   double wall_s = 0.0;
   uint64_t actions_hash = 0;  // FNV-1a of the executed actions' float64 bytes, in order
+  std::vector<StageRecord> stages;  // with EpisodeOptions::stages: one per stage, in order
+  int furthest_stage = -1;          // index into stages of the highest reached; -1 none
 };
 
 // Called before each executed action with the world as the policy saw it and the frame.
@@ -82,6 +95,9 @@ class Episode {
   void Fail(std::string error);
 
   const EpisodeStats& stats() const { return stats_; }
+  // The highest stage reached so far (-1: none, or no stages tracked), and its name ("").
+  int furthest_stage() const;
+  std::string furthest_stage_name() const;
 
  private:
   void End();

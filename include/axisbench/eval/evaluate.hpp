@@ -16,6 +16,7 @@
 #include "axisbench/core/json.hpp"
 #include "axisbench/eval/sweep.hpp"
 #include "axisbench/policy/policy.hpp"
+#include "axisbench/task/stages.hpp"
 
 namespace axisbench::eval {
 
@@ -96,6 +97,7 @@ struct EpisodePlan {
   ObservationConfig observation;
   int max_steps = -1;  // -1: the task's
   int replan_steps = 5;
+  const task::StageList* stages = nullptr;  // tracked in every episode; null: none
   std::function<EpisodeSetup(int index)> setup;
   // The record's keys that say which episode it is ("index" among them); the outcome's keys
   // (EpisodeOutcome) are added to it.
@@ -105,9 +107,16 @@ struct EpisodePlan {
 // The sweep's plan (`eval`): episode i is EnumerateEpisode(task, sweep, i). Holds references.
 EpisodePlan SweepPlan(const task::TaskSpec& task, const SweepSpec& sweep);
 
-// An episode record's outcome keys: success, steps, success_step, queries, wall_s, latency_ms,
-// actions_hash, error.
+// An episode record's outcome keys: success (= success_once: the task's success predicate held
+// for its hold_steps at some step), success_at_end (it held after the last step), steps,
+// success_step, queries, wall_s, latency_ms, actions_hash, error; with stages, `stages` (one
+// {name, first_step, at_reset, at_end} per stage, in order), furthest_stage (a name or null) and
+// furthest_stage_index (-1 for none).
 core::Json EpisodeOutcome(const EpisodeStats& stats);
+
+// What a run records of its stage list: {"names": [...], "file": the stage file relative to the
+// resource root (null without one), "fnv1a64": the hash of its bytes (null without one)}.
+core::Json StagesRecord(const task::StageList& stages);
 
 // The options' checks that need nothing else (workers, batch, url form, timeouts, --out).
 void ValidateOptions(const EvalOptions& options);
