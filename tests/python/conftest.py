@@ -23,6 +23,19 @@ def policy_server(*args, start_timeout_s=START_TIMEOUT_S):
         yield server.url
 
 
+def harness_tree_clean():
+    """Whether the checkout the binary was built from has no change outside results/ (tracked
+    or untracked): what makes a suite run official (core::DescribeSourceTree). A fresh clone,
+    as CI runs, is clean; a working copy being edited is not, and its cards are unofficial."""
+    import subprocess
+    out = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain=v1"],
+                         capture_output=True, text=True)
+    if out.returncode != 0:
+        return False
+    return all(line[3:].strip('"').startswith("results/")
+               for line in out.stdout.splitlines() if len(line) > 3)
+
+
 def require(condition, reason):
     """Skips the test unless `condition`; fails instead where AXISBENCH_REQUIRE_SYSTEM_TESTS=1
     (CI, which installs every package, so there a missing component is a failure)."""

@@ -23,7 +23,7 @@ import tempfile
 import time
 
 import pytest
-from conftest import BINARY, ROOT, policy_server, require  # noqa: E402
+from conftest import BINARY, ROOT, harness_tree_clean, policy_server, require  # noqa: E402
 
 PY = "/usr/bin/python3"
 TASK = ROOT / "tasks/pick_up_bowl.json"
@@ -381,7 +381,8 @@ def test_a_frozen_suite_in_shards_under_slurm_scores_as_one_run(cluster, tmp_pat
     assert done.get(score_id) == ("COMPLETED", "0:0"), logs_of(out)
     card = json.loads((out / "scorecard.json").read_text())
     expected = json.loads((whole / "scorecard.json").read_text())
-    assert card["label"] == "expert" and card["complete"] and card["ranked"]
+    assert card["label"] == "expert" and card["complete"]
+    assert card["ranked"] is harness_tree_clean()  # an edited working copy ranks nothing
     assert card["episodes"] == {"done": EPISODES, "total": EPISODES}
     assert card["outcomes"] == expected["outcomes"]
     assert 0 < sum(card["outcomes"].values()) < EPISODES

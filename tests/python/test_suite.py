@@ -14,7 +14,7 @@ import subprocess
 import time
 
 import pytest
-from conftest import BINARY, ROOT, policy_server  # noqa: E402
+from conftest import BINARY, ROOT, harness_tree_clean, policy_server  # noqa: E402
 
 KILL_AFTER = 3          # episodes recorded before the run is killed
 RUN_TIMEOUT_S = 600
@@ -128,7 +128,17 @@ def test_a_run_against_the_server_records_what_it_ran_on(suite, tmp_path):
     run = json.loads((out / "suite_run.json").read_text())
     frozen = json.loads(suite.with_name("pytest_suite.frozen.json").read_text())
     assert run["suite"]["sha256"] == frozen["sha256"]
-    assert run["official"] is True and run["unofficial_reasons"] == []
+    clean = harness_tree_clean()
+    assert run["official"] is clean
+    tree = run["provenance"]["harness_tree"]
+    assert tree["clean"] is clean
+    assert tree["commit"] == run["provenance"]["commit"].removesuffix("-dirty")
+    if clean:
+        assert run["unofficial_reasons"] == []
+    else:  # a working copy being edited: its cards are not ranked, and say which files
+        assert len(run["unofficial_reasons"]) == 1, run["unofficial_reasons"]
+        assert run["unofficial_reasons"][0].startswith("harness tree modified (")
+        assert tree["modified"][0] in run["unofficial_reasons"][0]
     assert run["constants"] == SUITE["protocol"]
     assert run["counts"] == {"nominal": {"pick_up_bowl": 2, "open_drawer": 2},
                              "position": {"pick_up_bowl": 2}, "viewpoint": {"pick_up_bowl": 2},
@@ -140,7 +150,7 @@ def test_a_run_against_the_server_records_what_it_ran_on(suite, tmp_path):
     assert run["policy"]["metadata"]["policy"] == "zero"
     assert all(d["mean_abs_diff"] == 0 for d in run["fingerprints"]["render"])
     card = json.loads((out / "scorecard.json").read_text())
-    assert card["ranked"] and card["axes"]["nominal"]["k"] == 0
+    assert card["ranked"] is clean and card["axes"]["nominal"]["k"] == 0
 
 
 def test_a_second_run_into_a_running_runs_directory_is_refused(suite, tmp_path):
@@ -201,7 +211,8 @@ def test_a_fingerprint_mismatch_is_reported(suite, tmp_path):
     assert p.returncode == 0, p.stderr
     assert "unofficial: physics fingerprint: pick_up_bowl" in p.stdout
     run = json.loads((out / "suite_run.json").read_text())
-    assert run["official"] is False and len(run["unofficial_reasons"]) == 1
+    assert run["official"] is False
+    assert len(run["unofficial_reasons"]) == (1 if harness_tree_clean() else 2)
     card = json.loads((out / "scorecard.json").read_text())
     assert card["ranked"] is False
     assert card["episodes"] == {"done": 2, "total": EPISODES}  # --axes: incomplete too
