@@ -51,7 +51,8 @@ void RegisterEval(CLI::App& app) {
     o->out = *out;
     o->shard = eval::ParseShard(*shard);
     o->progress = !*quiet;
-    const eval::EvalSummary s = eval::RunEvaluation(*o);
+    const eval::EvalSummary s = eval::RunEvaluation(
+        *o, [&](const task::TaskSpec& t) { eval::WriteReport({o->out}, o->out, &t); });
     std::printf("eval: %d episodes in shard, %d already done, %d run (%d errors); %d successes; "
                 "report in %s/report.json\n",
                 s.total, s.already_done, s.ran, s.errors, s.successes, out->c_str());

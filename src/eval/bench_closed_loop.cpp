@@ -15,6 +15,7 @@
 #include "axisbench/core/json.hpp"
 
 #include "axisbench/eval/evaluate.hpp"
+#include "axisbench/eval/report.hpp"
 #include "axisbench/policy/bench.hpp"
 #include "axisbench/policy/local_server.hpp"
 
@@ -49,7 +50,7 @@ SweepRun RunBenchSweep(const std::string& task, int episodes, int max_steps, Eva
   eo.progress = false;
   eo.record_timing = true;
   const auto t0 = std::chrono::steady_clock::now();
-  RunEvaluation(eo);
+  RunEvaluation(eo, [&](const task::TaskSpec& t) { WriteReport({eo.out}, eo.out, &t); });
   SweepRun run;
   run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (const auto& e : ReadEpisodes(eo.out)) {

@@ -17,7 +17,7 @@
 #include "axisbench/core/error.hpp"
 #include "axisbench/eval/episode.hpp"
 #include "axisbench/eval/provenance.hpp"
-#include "axisbench/eval/report.hpp"
+#include "axisbench/eval/records.hpp"
 #include "axisbench/eval/workers.hpp"
 #include "axisbench/io/video.hpp"
 #include "axisbench/policy/client.hpp"
@@ -28,7 +28,6 @@ namespace axisbench::eval {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr const char* kEpisodesFile = "episodes.jsonl";
 
 // The sweep's description of episode e.
 core::Json SweepEpisodeRecord(const SweepSpec& sweep, const EpisodeSpec& e) {
@@ -45,59 +44,6 @@ core::Json SweepEpisodeRecord(const SweepSpec& sweep, const EpisodeSpec& e) {
           {"seed", e.seed},
           {"in_distribution", e.in_distribution}};
 }
-
-}  // namespace
-
-core::Json EpisodeOutcome(const EpisodeStats& s) {
-  double mean = 0;
-  for (double l : s.latency_ms) mean += l / static_cast<double>(s.latency_ms.size());
-  return {{"success", s.success},
-          {"steps", s.steps},
-          {"success_step", s.success_step},
-          {"queries", s.queries},
-          {"wall_s", s.wall_s},
-          {"latency_ms", {{"mean", mean}, {"p50", Quantile(s.latency_ms, 0.5)},
-                          {"p95", Quantile(s.latency_ms, 0.95)}}},
-          {"actions_hash", HashHex(s.actions_hash)},
-          {"error", s.error.empty() ? core::Json(nullptr) : core::Json(s.error)}};
-}
-
-namespace {
-
-// Appends one line with a single write(2) on an O_APPEND descriptor, so lines from several
-// worker processes never interleave, and nothing is buffered in the process.
-void AppendLine(const fs::path& path, const std::string& line) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT, 0644);
-  if (fd < 0) throw Error(path.string() + ": cannot open for appending");
-  const std::string text = line + "\n";
-  const ssize_t n = ::write(fd, text.data(), text.size());
-  ::fsync(fd);
-  ::close(fd);
-  if (n != static_cast<ssize_t>(text.size())) throw Error(path.string() + ": write failed");
-}
-
-}  // namespace
-
-std::set<int> PrepareResume(const fs::path& dir) {
-  std::set<int> done;
-  const fs::path path = dir / kEpisodesFile;
-  if (!fs::exists(path)) return done;
-  std::vector<std::string> keep;
-  for (const auto& rec : ReadEpisodes(dir)) {
-    if (!rec["error"].is_null()) continue;
-    if (done.insert(rec["index"].get<int>()).second) keep.push_back(rec.dump());
-  }
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    for (const auto& l : keep) out << l << "\n";
-    if (!out) throw Error(tmp.string() + ": write failed");
-  }
-  fs::rename(tmp, path);
-  return done;
-}
-
-namespace {
 
 // A policy message value as JSON for the record: arrays of numbers and short byte strings in
 // full, large binary data described ("bytes (N)", "ndarray <f4 [2,3]").
@@ -315,7 +261,7 @@ WorkerResult RunWorker(const EvalOptions& o, const EpisodePlan& plan, const std:
     }
     core::Json record = plan.describe(slot.index);
     record.update(EpisodeOutcome(s));
-    AppendLine(o.out / kEpisodesFile, record.dump());
+    AppendEpisode(o.out, record);
     ++r.ran;
     r.errors += !s.error.empty();
     if (s.error.empty()) consecutive_errors = 0;
@@ -397,21 +343,6 @@ int CountLines(const fs::path& path) {
 
 }  // namespace
 
-std::vector<core::Json> ReadEpisodes(const fs::path& dir) {
-  std::vector<core::Json> out;
-  std::ifstream in(dir / kEpisodesFile);
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    try {
-      out.push_back(core::Json::parse(line));
-    } catch (const nlohmann::json::parse_error&) {
-      // A line cut short by a crash: that episode is simply not finished.
-    }
-  }
-  return out;
-}
-
 void ValidateOptions(const EvalOptions& o) {
   if (o.workers < 1) throw InputError("--workers must be at least 1");
   if (o.batch < 1) throw InputError("--batch must be at least 1");
@@ -448,14 +379,6 @@ void CheckBatchSize(const EvalOptions& o, const policy::Map& metadata) {
 }
 
 }  // namespace
-
-std::set<int> FinishedEpisodes(const fs::path& dir) {
-  std::set<int> done;
-  for (const auto& rec : ReadEpisodes(dir)) {
-    if (rec["error"].is_null()) done.insert(rec["index"].get<int>());
-  }
-  return done;
-}
 
 void ProbePolicyServer(const EvalOptions& o) {
   if (o.in_process_policy || o.episode_policy) return;
@@ -591,7 +514,7 @@ EpisodePlan SweepPlan(const task::TaskSpec& task, const SweepSpec& sweep) {
   return plan;
 }
 
-EvalSummary RunEvaluation(const EvalOptions& o) {
+EvalSummary RunEvaluation(const EvalOptions& o, const RecordedHook& on_recorded) {
   ValidateOptions(o);
   const task::TaskSpec task = task::LoadTask(o.task);
   SweepSpec sweep = LoadSweep(o.sweep);
@@ -647,7 +570,7 @@ EvalSummary RunEvaluation(const EvalOptions& o) {
   summary.stop_reason = total.reason;
   for (const auto& rec : ReadEpisodes(o.out)) summary.successes += rec["success"].get<bool>();
   // A run that recorded nothing has no report; its error says why.
-  if (!summary.stopped || fs::exists(episodes)) WriteReport({o.out}, o.out, &task);
+  if (on_recorded && (!summary.stopped || fs::exists(episodes))) on_recorded(task);
   if (summary.stopped) {
     throw Error("eval stopped early: " + summary.stop_reason + "; " + std::to_string(summary.ran) +
                 " episodes recorded; rerun with the same --out to finish");

@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "axisbench/core/error.hpp"
-#include "axisbench/eval/evaluate.hpp"
+#include "axisbench/eval/records.hpp"
 #include "axisbench/eval/sweep.hpp"
 #include "axisbench/eval/report_page.hpp"
 #include "axisbench/io/heatmap.hpp"
@@ -57,12 +57,6 @@ std::string AzimuthName(double a) {
 }
 
 }  // namespace
-
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<size_t>(std::lround(q * (v.size() - 1)))];
-}
 
 std::pair<double, double> Wilson95(int k, int n) {
   if (n == 0) return {0.0, 1.0};

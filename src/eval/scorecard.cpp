@@ -9,7 +9,7 @@
 #include <set>
 
 #include "axisbench/core/error.hpp"
-#include "axisbench/eval/evaluate.hpp"
+#include "axisbench/eval/records.hpp"
 #include "axisbench/eval/report.hpp"
 
 namespace axisbench::eval {

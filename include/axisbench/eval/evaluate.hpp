@@ -9,11 +9,11 @@
 #include <functional>
 #include <memory>
 #include <optional>
-#include <set>
 #include <vector>
 #include <string>
 
 #include "axisbench/core/json.hpp"
+#include "axisbench/eval/records.hpp"
 #include "axisbench/eval/sweep.hpp"
 #include "axisbench/policy/policy.hpp"
 
@@ -62,22 +62,23 @@ struct EvalSummary {
   std::string stop_reason;
 };
 
-// Runs the evaluation, then writes DIR/report.json and the heatmaps (WriteReport). Before it
-// writes anything or starts a worker it checks the options (the --policy url's form, timeouts,
-// --out), the task and the sweep, and connects to the server once (when there is anything to
-// run), so a wrong command line or an unreachable server leaves no run directory behind.
+// Called once a run has recorded its episodes (also when a worker gave up, if anything was
+// recorded), before RunEvaluation returns or throws, with the run's task: where `eval` writes
+// DIR/report.json and the heatmaps (score::WriteReport, a layer above this one).
+using RecordedHook = std::function<void(const task::TaskSpec& task)>;
+
+// Runs the evaluation, then calls `on_recorded`. Before it writes anything or starts a worker
+// it checks the options (the --policy url's form, timeouts, --out), the task and the sweep,
+// and connects to the server once (when there is anything to run), so a wrong command line or
+// an unreachable server leaves no run directory behind.
 // Throws InputError for bad task, sweep or options (the message names the flag and value);
 // Error "cannot reach the policy server at URL (waited --connect-timeout T s; ...): ..." when
 // no server answers; Error "eval stopped early: worker K: <its error>; ..." when a worker gave
-// up or failed (after recording what it finished and, if anything was recorded, the report).
-EvalSummary RunEvaluation(const EvalOptions& options);
-
-// The finished-episode records of a run directory (a truncated last line is ignored).
-std::vector<core::Json> ReadEpisodes(const std::filesystem::path& dir);
+// up or failed (after recording what it finished and, if anything was recorded, calling
+// `on_recorded`).
+EvalSummary RunEvaluation(const EvalOptions& options, const RecordedHook& on_recorded);
 
 // ---- The pieces `eval` is made of, shared with `suite run` (suite.hpp). ----
-
-struct EpisodeStats;
 
 // How one episode starts: everything its outcome depends on besides the task and the policy.
 struct EpisodeSetup {
@@ -105,10 +106,6 @@ struct EpisodePlan {
 // The sweep's plan (`eval`): episode i is EnumerateEpisode(task, sweep, i). Holds references.
 EpisodePlan SweepPlan(const task::TaskSpec& task, const SweepSpec& sweep);
 
-// An episode record's outcome keys: success, steps, success_step, queries, wall_s, latency_ms,
-// actions_hash, error.
-core::Json EpisodeOutcome(const EpisodeStats& stats);
-
 // The options' checks that need nothing else (workers, batch, url form, timeouts, --out).
 void ValidateOptions(const EvalOptions& options);
 // Connects once, checks the batch size against the server's max_batch and closes (nothing
@@ -129,13 +126,6 @@ class RunLock {
  private:
   int fd_ = -1;
 };
-
-// The indices a previous run in `dir` finished without an error (read only).
-std::set<int> FinishedEpisodes(const std::filesystem::path& dir);
-// Keeps the finished (error-free) records of a previous run, one per index, and rewrites the
-// file atomically without the others (errors, duplicates, a truncated last line); returns
-// their indices. Call with the RunLock held.
-std::set<int> PrepareResume(const std::filesystem::path& dir);
 
 struct PlanOutcome {
   bool stopped = false;  // a worker gave up or failed

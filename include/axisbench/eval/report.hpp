@@ -15,9 +15,6 @@
 
 namespace axisbench::eval {
 
-// The q-quantile (0..1) of `values` by nearest rank; 0 for none.
-double Quantile(std::vector<double> values, double q);
-
 // The 95% Wilson score interval of k successes in n trials ([0, 1] for n = 0).
 std::pair<double, double> Wilson95(int k, int n);
 
