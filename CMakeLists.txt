@@ -16,7 +16,7 @@ option(AXISBENCH_BUILD_TESTS "Build the GoogleTest suite" ON)
 # over a 7-vector of doubles leaves element 4 unrounded (Debian 12's g++ 12.2), so the expert
 # executed actions its demonstrations did not record and replays diverged. The option changes
 # no result of correct code (x86-64 without -ffast-math: the same IEEE operations, vectorized or
-# not). tests/eval/episode_test.cpp (ExpertActionsAreTheExpertsRoundedToFloat32) fails
+# not). tests/rollout/episode_test.cpp (ExpertActionsAreTheExpertsRoundedToFloat32) fails
 # where the bug is back.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   add_compile_options(-fno-tree-slp-vectorize)
@@ -67,7 +67,7 @@ endfunction()
 # Layers in dependency order (DESIGN.md): each may use only those before it.
 add_subdirectory(src/core)
 add_subdirectory(src/sim)
-foreach(layer render cue task io policy eval)
+foreach(layer render cue task io policy rollout score demo suite bench)
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/${layer}/CMakeLists.txt)
     add_subdirectory(src/${layer})
   endif()

@@ -20,7 +20,7 @@ function(axisbench_test name)
                        PROPERTIES ENVIRONMENT "AXISBENCH_ROOT=${PROJECT_SOURCE_DIR}")
 endfunction()
 
-foreach(layer core sim render cue task io policy eval app)
+foreach(layer core sim render cue task io policy rollout score demo suite bench app)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
     add_subdirectory(${layer})
   endif()

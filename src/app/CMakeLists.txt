@@ -3,7 +3,7 @@ file(GLOB app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(axisbench ${app_sources})
 target_link_libraries(axisbench PRIVATE CLI11::CLI11 axisbench_warnings axisbench_core
                       axisbench_sim)
-foreach(layer render cue task io policy eval)
+foreach(layer render cue task io policy rollout score demo suite bench)
   if(TARGET axisbench_${layer})
     target_link_libraries(axisbench PRIVATE axisbench_${layer})
   endif()

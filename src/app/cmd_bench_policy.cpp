@@ -6,7 +6,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "axisbench/eval/bench_closed_loop.hpp"
+#include "axisbench/bench/closed_loop.hpp"
 #include "axisbench/policy/bench.hpp"
 #include "commands.hpp"
 
@@ -22,14 +22,14 @@ void RegisterBenchPolicy(CLI::App& bench) {
   cmd->add_option("--size", opts->image_size, "image side, pixels")->check(CLI::Range(8, 4096));
   cmd->add_option("--repeats", opts->repeats, "queries timed (the median is reported)")
       ->check(CLI::PositiveNumber);
-  auto loop = std::make_shared<eval::ClosedLoopBenchOptions>();
+  auto loop = std::make_shared<bench::ClosedLoopBenchOptions>();
   cmd->add_option("--loop-episodes", loop->episodes, "closed-loop episodes per row")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--loop-steps", loop->max_steps, "control steps per closed-loop episode")
       ->check(CLI::PositiveNumber);
   cmd->callback([opts, json, loop] {
     const policy::PolicyBenchResult r = policy::BenchPolicyQuery(*opts);
-    const auto rows = eval::BenchClosedLoop(*loop);
+    const auto rows = bench::BenchClosedLoop(*loop);
     nlohmann::json loop_json = nlohmann::json::array();
     for (const auto& row : rows) {
       loop_json.push_back({{"policy", row.policy},
@@ -39,8 +39,8 @@ void RegisterBenchPolicy(CLI::App& bench) {
                            {"steps", row.steps},
                            {"wall_s", row.wall_s}});
     }
-    const double server_speedup = eval::Speedup(rows, "reference_server", 2);
-    const double null_speedup = eval::Speedup(rows, "null_in_process", 2);
+    const double server_speedup = bench::Speedup(rows, "reference_server", 2);
+    const double null_speedup = bench::Speedup(rows, "null_in_process", 2);
     const double client_ms = r.encode_ms + r.reply_decode_ms;
     // llvmpipe's own render threads: unset, one worker already spreads over every core.
     const char* lp_threads = std::getenv("LP_NUM_THREADS");
@@ -92,7 +92,7 @@ void RegisterBenchPolicy(CLI::App& bench) {
 void RegisterBenchBatch(CLI::App& bench) {
   auto* cmd = bench.add_subcommand(
       "batch", "episodes/min by --batch and worker count against a simulated slow server");
-  auto o = std::make_shared<eval::BatchBenchOptions>();
+  auto o = std::make_shared<bench::BatchBenchOptions>();
   auto json = std::make_shared<bool>(false);
   cmd->add_flag("--json", *json, "print one JSON object");
   cmd->add_option("--task", o->task, "task file");
@@ -110,8 +110,8 @@ void RegisterBenchBatch(CLI::App& bench) {
   cmd->add_option("--steps", o->max_steps, "control steps per episode")->check(CLI::PositiveNumber);
   cmd->add_flag("!--no-null", o->null_policy, "skip the in-process null policy rows");
   cmd->callback([o, json] {
-    const auto rows = eval::BenchBatch(*o);
-    const auto base = [&](const eval::BatchBenchRow& row) {
+    const auto rows = bench::BenchBatch(*o);
+    const auto base = [&](const bench::BatchBenchRow& row) {
       for (const auto& r : rows) {
         if (r.server == row.server && r.workers == row.workers && r.batch == 1) {
           return r.episodes_per_min;

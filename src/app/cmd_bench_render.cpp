@@ -5,8 +5,8 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "axisbench/bench/observation.hpp"
 #include "axisbench/cue/cue_spec.hpp"
-#include "axisbench/eval/bench_render.hpp"
 #include "commands.hpp"
 
 namespace axisbench::app {
@@ -14,7 +14,7 @@ namespace axisbench::app {
 void RegisterBenchRender(CLI::App& bench) {
   auto* cmd = bench.add_subcommand(
       "render", "observations per second: front + wrist RGB plus each view's cues");
-  auto opts = std::make_shared<eval::ObservationBenchOptions>();
+  auto opts = std::make_shared<bench::ObservationBenchOptions>();
   auto json = std::make_shared<bool>(false);
   auto size = std::make_shared<int>(256);
   cmd->add_flag("--json", *json, "print one JSON object");
@@ -38,7 +38,7 @@ void RegisterBenchRender(CLI::App& bench) {
       cue_names += (cue_names.empty() ? "" : ",") + c.name;
       depth = depth || c.needs().depth;
     }
-    const eval::ObservationBenchResult r = eval::BenchObservations(*opts);
+    const bench::ObservationBenchResult r = bench::BenchObservations(*opts);
     const char* threads = std::getenv("LP_NUM_THREADS");
     if (*json) {
       nlohmann::json j = {{"benchmark", "render"},

@@ -10,14 +10,14 @@
 #include "axisbench/core/error.hpp"
 #include "axisbench/core/json.hpp"
 #include "axisbench/cue/cue_spec.hpp"
-#include "axisbench/eval/demo.hpp"
+#include "axisbench/demo/demo.hpp"
 #include "commands.hpp"
 
 namespace axisbench::app {
 
 void RegisterDemo(CLI::App& app) {
   auto* cmd = app.add_subcommand("demo", "record scripted-expert demonstrations to HDF5");
-  auto o = std::make_shared<eval::DemoOptions>();
+  auto o = std::make_shared<demo::DemoOptions>();
   auto task = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   auto quiet = std::make_shared<bool>(false);
@@ -46,7 +46,7 @@ void RegisterDemo(CLI::App& app) {
     o->progress = !*quiet;
     if (!cues->empty()) o->cues = cue::SplitCueNames(*cues, "--cues");
     if (!azimuths->empty()) o->azimuths_deg = ParseNumberList(*azimuths, "--azimuths");
-    const eval::DemoSummary s = eval::GenerateDemos(*o);
+    const demo::DemoSummary s = demo::GenerateDemos(*o);
     std::printf("demo: %d episodes, %d kept, %d failed, %.1f demos/min -> %s\n", s.attempted,
                 s.kept, s.failed, s.demos_per_min(), out->c_str());
     if (!facts->empty()) core::WriteJsonFile(*facts, s.ToJson());
@@ -56,7 +56,7 @@ void RegisterDemo(CLI::App& app) {
 void RegisterCues(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "cues", "copy a demonstration file with cue arrays added, re-rendered from its states");
-  auto o = std::make_shared<eval::AddCuesOptions>();
+  auto o = std::make_shared<demo::AddCuesOptions>();
   auto demos = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   auto cues = std::make_shared<std::string>();
@@ -70,7 +70,7 @@ void RegisterCues(CLI::App& app) {
     o->demos = *demos;
     o->out = *out;
     o->cues = cue::SplitCueNames(*cues, "--cues");
-    const eval::AddCuesSummary s = eval::AddCuesToDemos(*o);
+    const demo::AddCuesSummary s = demo::AddCuesToDemos(*o);
     std::printf("cues: %d demos, %d frames, %s added -> %s\n", s.demos, s.frames, cues->c_str(),
                 out->c_str());
   });
@@ -83,7 +83,7 @@ void RegisterReplay(CLI::App& app) {
   cmd->add_option("file", *file, "demonstration HDF5 file")->required();
   cmd->add_option("--demo", *k, "demo index")->check(CLI::NonNegativeNumber);
   cmd->callback([=] {
-    const eval::ReplayResult r = eval::ReplayDemo(*file, *k);
+    const demo::ReplayResult r = demo::ReplayDemo(*file, *k);
     std::printf("replay demo_%d: %d steps, max state difference %.3g (tolerance 1e-9), success "
                 "%s (stored %s): %s\n",
                 *k, r.steps, r.max_state_error, r.replayed_success ? "yes" : "no",
@@ -103,14 +103,14 @@ void RegisterBenchDemo(CLI::App& bench) {
   cmd->callback([=] {
     nlohmann::json rows = nlohmann::json::array();
     for (int w : {1, 2}) {
-      eval::DemoOptions o;
+      demo::DemoOptions o;
       o.task = *task;
       o.episodes = *episodes;
       o.workers = w;
       o.progress = false;
       o.out = std::filesystem::temp_directory_path() /
               ("axb_bench_demo_" + std::to_string(getpid()) + ".hdf5");
-      const eval::DemoSummary s = eval::GenerateDemos(o);
+      const demo::DemoSummary s = demo::GenerateDemos(o);
       std::filesystem::remove(o.out);
       rows.push_back({{"workers", w}, {"demos_per_min", s.demos_per_min()},
                       {"episodes", s.attempted}, {"kept", s.kept}, {"wall_s", s.wall_s}});

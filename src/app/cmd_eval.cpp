@@ -5,15 +5,15 @@
 #include <nlohmann/json.hpp>
 
 #include "axisbench/cue/cue_spec.hpp"
-#include "axisbench/eval/evaluate.hpp"
-#include "axisbench/eval/report.hpp"
+#include "axisbench/rollout/evaluate.hpp"
+#include "axisbench/score/report.hpp"
 #include "commands.hpp"
 
 namespace axisbench::app {
 
 void RegisterEval(CLI::App& app) {
   auto* cmd = app.add_subcommand("eval", "evaluate a policy server over a sweep");
-  auto o = std::make_shared<eval::EvalOptions>();
+  auto o = std::make_shared<rollout::EvalOptions>();
   auto shard = std::make_shared<std::string>("0/1");
   auto task = std::make_shared<std::string>();
   auto sweep = std::make_shared<std::string>();
@@ -43,16 +43,16 @@ void RegisterEval(CLI::App& app) {
                       cue::BuiltinCueList() + "), each as observation/<image key>_<name>");
   cmd->callback([=] {
     if (!cues->empty()) o->cues = cue::SplitCueNames(*cues, "--cues");
-    o->video = *video == "all"        ? eval::EvalOptions::Video::kAll
-               : *video == "failures" ? eval::EvalOptions::Video::kFailures
-                                      : eval::EvalOptions::Video::kNone;
+    o->video = *video == "all"        ? rollout::EvalOptions::Video::kAll
+               : *video == "failures" ? rollout::EvalOptions::Video::kFailures
+                                      : rollout::EvalOptions::Video::kNone;
     o->task = *task;
     o->sweep = *sweep;
     o->out = *out;
-    o->shard = eval::ParseShard(*shard);
+    o->shard = rollout::ParseShard(*shard);
     o->progress = !*quiet;
-    const eval::EvalSummary s = eval::RunEvaluation(
-        *o, [&](const task::TaskSpec& t) { eval::WriteReport({o->out}, o->out, &t); });
+    const rollout::EvalSummary s = rollout::RunEvaluation(
+        *o, [&](const task::TaskSpec& t) { score::WriteReport({o->out}, o->out, &t); });
     std::printf("eval: %d episodes in shard, %d already done, %d run (%d errors); %d successes; "
                 "report in %s/report.json\n",
                 s.total, s.already_done, s.ran, s.errors, s.successes, out->c_str());
@@ -75,14 +75,14 @@ void RegisterReport(CLI::App& app) {
   cmd->callback([=] {
     std::vector<std::filesystem::path> paths(dirs->begin(), dirs->end());
     const std::filesystem::path dest = out->empty() ? paths.front() : std::filesystem::path(*out);
-    const auto report = *pool ? eval::WritePooledReport(paths, dest, *label) : eval::WriteReport(paths, dest);
+    const auto report = *pool ? score::WritePooledReport(paths, dest, *label) : score::WriteReport(paths, dest);
     const auto& all = report["overall"];
     std::printf("report: %d episodes, success %.1f%% [%.1f, %.1f], %d errors -> %s\n",
                 all["episodes"].get<int>(), 100 * all["success_rate"].get<double>(),
                 100 * all["wilson95"][0].get<double>(), 100 * all["wilson95"][1].get<double>(),
                 all["errors"].get<int>(), (dest / "report.json").c_str());
     if (!compare->empty()) {
-      eval::WriteComparison(paths.front(), *compare, dest);
+      score::WriteComparison(paths.front(), *compare, dest);
       std::printf("compare: %s, %s\n", (dest / "compare.md").c_str(), (dest / "compare.html").c_str());
     }
   });

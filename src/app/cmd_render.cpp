@@ -4,7 +4,7 @@
 #include <memory>
 
 #include "axisbench/cue/cue_spec.hpp"
-#include "axisbench/eval/render_views.hpp"
+#include "axisbench/rollout/render_views.hpp"
 #include "commands.hpp"
 
 namespace axisbench::app {
@@ -13,7 +13,7 @@ void RegisterRender(CLI::App& app) {
   auto* cmd = app.add_subcommand("render", "write a task's views and cues as PNGs");
   auto task = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
-  auto opts = std::make_shared<eval::RenderViewsOptions>();
+  auto opts = std::make_shared<rollout::RenderViewsOptions>();
   cmd->add_option("--task", *task, "task file (tasks/*.json)")->required();
   cmd->add_option("--out", *out, "output folder")->required();
   cmd->add_option("--azimuth-deg", opts->azimuth_offset_deg,
@@ -30,7 +30,7 @@ void RegisterRender(CLI::App& app) {
                       cue::BuiltinCueList() + "): <view>_<name>.png each");
   cmd->callback([task, out, opts, cues] {
     if (!cues->empty()) opts->cues = cue::SplitCueNames(*cues, "--cues");
-    for (const auto& p : eval::RenderTaskViews(*task, *out, *opts)) {
+    for (const auto& p : rollout::RenderTaskViews(*task, *out, *opts)) {
       std::printf("%s\n", p.c_str());
     }
   });

@@ -3,25 +3,25 @@
 #include <cstdio>
 #include <memory>
 
-#include "axisbench/eval/episode.hpp"
-#include "axisbench/eval/suite.hpp"
+#include "axisbench/rollout/episode.hpp"
+#include "axisbench/suite/suite.hpp"
 #include "commands.hpp"
 
 namespace axisbench::app {
 
-void RegisterSuiteRunning(CLI::App& suite) {
+void RegisterSuiteRunning(CLI::App& suite_cmd) {
   {
-    auto* cmd = suite.add_subcommand("freeze", "write a suite file's manifest and fingerprints");
+    auto* cmd = suite_cmd.add_subcommand("freeze", "write a suite file's manifest and fingerprints");
     auto file = std::make_shared<std::string>();
     cmd->add_option("--suite", *file, "suite file (suites/*.json)")->required();
     cmd->callback([=] {
-      const eval::FrozenSuite s = eval::FreezeSuite(eval::LoadSuiteSpec(*file));
+      const suite::FrozenSuite s = suite::FreezeSuite(suite::LoadSuiteSpec(*file));
       std::printf("suite freeze: %s, %zu episodes -> %s; sha256 %s\n", s.spec.name.c_str(),
                   s.episodes.size(), s.spec.ManifestPath().c_str(), s.sha256.c_str());
     });
   }
-  auto* cmd = suite.add_subcommand("run", "evaluate a policy server on a frozen suite");
-  auto o = std::make_shared<eval::SuiteRunOptions>();
+  auto* cmd = suite_cmd.add_subcommand("run", "evaluate a policy server on a frozen suite");
+  auto o = std::make_shared<suite::SuiteRunOptions>();
   auto file = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   auto shard = std::make_shared<std::string>("0/1");
@@ -48,11 +48,11 @@ void RegisterSuiteRunning(CLI::App& suite) {
   cmd->callback([=] {
     if (o->eval.policy_url == "expert") {
       o->eval.episode_policy = [](const sim::World& world, const task::TaskSpec& task, uint64_t seed) {
-        return std::make_unique<eval::ExpertPolicy>(task, world, seed);
+        return std::make_unique<rollout::ExpertPolicy>(task, world, seed);
       };
     }
     o->eval.out = *out;
-    o->eval.shard = eval::ParseShard(*shard);
+    o->eval.shard = rollout::ParseShard(*shard);
     o->eval.progress = !*quiet;
     o->axes.clear();
     if (!axes->empty()) {
@@ -66,7 +66,7 @@ void RegisterSuiteRunning(CLI::App& suite) {
         }
       }
     }
-    const eval::SuiteRunSummary s = eval::RunSuite(*file, *o);
+    const suite::SuiteRunSummary s = suite::RunSuite(*file, *o);
     if (!s.official) {
       for (const auto& r : s.unofficial_reasons) std::printf("suite run: unofficial: %s\n", r.c_str());
     }

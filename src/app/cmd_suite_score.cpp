@@ -1,5 +1,5 @@
 // `axisbench suite score`, `axisbench suite compare` and `axisbench leaderboard`: scorecards of
-// frozen-suite runs, their paired comparison and their ranking (eval/scorecard.hpp).
+// frozen-suite runs, their paired comparison and their ranking (score/scorecard.hpp).
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "axisbench/eval/scorecard.hpp"
+#include "axisbench/score/scorecard.hpp"
 #include "commands.hpp"
 
 namespace axisbench::app {
@@ -29,7 +29,7 @@ void PrintScorecard(const core::Json& card, const std::filesystem::path& dir) {
   std::printf("  %d of %d episodes%s; %s\n", card["episodes"]["done"].get<int>(),
               card["episodes"]["total"].get<int>(), card["complete"].get<bool>() ? "" : " (incomplete)",
               card["official"].get<bool>() ? "official" : "unofficial");
-  for (const auto& axis : eval::ScorecardAxes(card)) {
+  for (const auto& axis : score::ScorecardAxes(card)) {
     const core::Json& a = card["axes"][axis];
     std::printf("  %-14s %4d/%-4d %6s%% [%s, %s]", axis.c_str(), a["k"].get<int>(),
                 a["n"].get<int>(), Pct(a["rate"]).c_str(), Pct(a["wilson95"][0]).c_str(),
@@ -76,28 +76,33 @@ void PrintComparison(const core::Json& c, const std::filesystem::path& out) {
 
 }  // namespace
 
-void RegisterSuiteScoring(CLI::App& suite) {
-  auto* score = suite.add_subcommand("score", "score a suite run: DIR/scorecard.json and .html");
+void RegisterSuiteScoring(CLI::App& suite_cmd) {
+  auto* score_cmd =
+      suite_cmd.add_subcommand("score", "score a suite run: DIR/scorecard.json and .html");
   auto dirs = std::make_shared<std::vector<std::string>>();
   auto label = std::make_shared<std::string>();
-  score->add_option("dirs", *dirs, "the suite run directory (suite_run.json, episodes.jsonl), "
-                                   "or the directories of its shards (the card goes to the first)")
+  score_cmd
+      ->add_option("dirs", *dirs,
+                   "the suite run directory (suite_run.json, episodes.jsonl), "
+                   "or the directories of its shards (the card goes to the first)")
       ->required();
   auto score_out = std::make_shared<std::string>();
-  score->add_option("--out", *score_out, "where scorecard.json and .html go (default: the first "
-                                         "run directory)");
-  auto* label_opt = score->add_option("--label", *label, "the policy's name on the card "
-                                      "(default: the run's label, else the policy url)");
-  score->callback([=] {
+  score_cmd->add_option("--out", *score_out,
+                        "where scorecard.json and .html go (default: the first "
+                        "run directory)");
+  auto* label_opt = score_cmd->add_option("--label", *label,
+                                          "the policy's name on the card "
+                                          "(default: the run's label, else the policy url)");
+  score_cmd->callback([=] {
     const std::vector<std::filesystem::path> paths(dirs->begin(), dirs->end());
     const std::filesystem::path path =
         score_out->empty() ? paths.front() : std::filesystem::path(*score_out);
-    const auto card = eval::WriteScorecard(
+    const auto card = score::WriteScorecard(
         paths, label_opt->count() ? std::optional<std::string>(*label) : std::nullopt, path);
     PrintScorecard(card, path);
   });
 
-  auto* compare = suite.add_subcommand(
+  auto* compare = suite_cmd.add_subcommand(
       "compare", "pair two scorecards of one suite on their common episodes (B - A, McNemar)");
   auto a = std::make_shared<std::string>();
   auto b = std::make_shared<std::string>();
@@ -108,7 +113,7 @@ void RegisterSuiteScoring(CLI::App& suite) {
   compare->add_option("--out", *out, "where compare.json and compare.md go (default: the "
                       "current directory)");
   compare->callback([=] {
-    const auto c = eval::WriteScorecardComparison(*a, *b, *out);
+    const auto c = score::WriteScorecardComparison(*a, *b, *out);
     PrintComparison(c, *out);
   });
 }
@@ -122,7 +127,7 @@ void RegisterLeaderboard(CLI::App& app) {
   cmd->add_option("--out", *out, "the output directory")->required();
   cmd->callback([=] {
     const std::vector<std::filesystem::path> paths(cards->begin(), cards->end());
-    eval::WriteLeaderboard(paths, *out);
+    score::WriteLeaderboard(paths, *out);
     const std::filesystem::path dir(*out);
     std::printf("leaderboard: %zu scorecards -> %s, %s\n", paths.size(),
                 (dir / "leaderboard.md").c_str(), (dir / "leaderboard.html").c_str());

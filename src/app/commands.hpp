@@ -19,8 +19,8 @@ void RegisterDemo(CLI::App& app);
 void RegisterReplay(CLI::App& app);
 void RegisterCues(CLI::App& app);
 // `suite` is a group: freeze and run (cmd_suite.cpp), score and compare (cmd_suite_score.cpp).
-void RegisterSuiteRunning(CLI::App& suite);
-void RegisterSuiteScoring(CLI::App& suite);
+void RegisterSuiteRunning(CLI::App& suite_cmd);
+void RegisterSuiteScoring(CLI::App& suite_cmd);
 void RegisterLeaderboard(CLI::App& app);
 void RegisterBenchDemo(CLI::App& bench);
 // `bench` is a group; each benchmark adds itself under it.

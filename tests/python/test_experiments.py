@@ -364,7 +364,7 @@ def test_parts_of_a_task_study_merge_into_the_summary_of_the_whole(quick_runs, t
 
 
 def test_demo_facts_count_every_expert_episode(tmp_path):
-    # What `axisbench demo --facts` writes (DemoSummary::ToJson, tests/eval/demo_test.cpp).
+    # What `axisbench demo --facts` writes (DemoSummary::ToJson, tests/demo/demo_test.cpp).
     path = tmp_path / "demo.json"
     interval = [0.8, 0.97]  # the C++'s Wilson interval, passed through as it is
     path.write_text(json.dumps({"episodes": 40, "kept": 37, "failed": 3, "demos_per_min": 60.0,

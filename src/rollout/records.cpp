@@ -1,0 +1,91 @@
+#include "axisbench/rollout/records.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "axisbench/core/error.hpp"
+#include "axisbench/rollout/episode.hpp"
+
+namespace axisbench::rollout {
+
+namespace fs = std::filesystem;
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(std::lround(q * (v.size() - 1)))];
+}
+
+core::Json EpisodeOutcome(const EpisodeStats& s) {
+  double mean = 0;
+  for (double l : s.latency_ms) mean += l / static_cast<double>(s.latency_ms.size());
+  return {{"success", s.success},
+          {"steps", s.steps},
+          {"success_step", s.success_step},
+          {"queries", s.queries},
+          {"wall_s", s.wall_s},
+          {"latency_ms", {{"mean", mean}, {"p50", Quantile(s.latency_ms, 0.5)},
+                          {"p95", Quantile(s.latency_ms, 0.95)}}},
+          {"actions_hash", HashHex(s.actions_hash)},
+          {"error", s.error.empty() ? core::Json(nullptr) : core::Json(s.error)}};
+}
+
+void AppendEpisode(const fs::path& dir, const core::Json& record) {
+  const fs::path path = dir / kEpisodesFile;
+  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT, 0644);
+  if (fd < 0) throw Error(path.string() + ": cannot open for appending");
+  const std::string text = record.dump() + "\n";
+  const ssize_t n = ::write(fd, text.data(), text.size());
+  ::fsync(fd);
+  ::close(fd);
+  if (n != static_cast<ssize_t>(text.size())) throw Error(path.string() + ": write failed");
+}
+
+std::vector<core::Json> ReadEpisodes(const fs::path& dir) {
+  std::vector<core::Json> out;
+  std::ifstream in(dir / kEpisodesFile);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    try {
+      out.push_back(core::Json::parse(line));
+    } catch (const nlohmann::json::parse_error&) {
+      // A line cut short by a crash: that episode is simply not finished.
+    }
+  }
+  return out;
+}
+
+std::set<int> FinishedEpisodes(const fs::path& dir) {
+  std::set<int> done;
+  for (const auto& rec : ReadEpisodes(dir)) {
+    if (rec["error"].is_null()) done.insert(rec["index"].get<int>());
+  }
+  return done;
+}
+
+std::set<int> PrepareResume(const fs::path& dir) {
+  std::set<int> done;
+  const fs::path path = dir / kEpisodesFile;
+  if (!fs::exists(path)) return done;
+  std::vector<std::string> keep;
+  for (const auto& rec : ReadEpisodes(dir)) {
+    if (!rec["error"].is_null()) continue;
+    if (done.insert(rec["index"].get<int>()).second) keep.push_back(rec.dump());
+  }
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    for (const auto& l : keep) out << l << "\n";
+    if (!out) throw Error(tmp.string() + ": write failed");
+  }
+  fs::rename(tmp, path);
+  return done;
+}
+
+}  // namespace axisbench::rollout

@@ -1,0 +1,1 @@
+axisbench_test(suite_test SOURCES suite_test.cpp LIBS axisbench_suite axisbench_render)
