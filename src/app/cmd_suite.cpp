@@ -4,7 +4,8 @@
 #include <memory>
 
 #include "axisbench/rollout/episode.hpp"
-#include "axisbench/suite/suite.hpp"
+#include "axisbench/suite/manifest.hpp"
+#include "axisbench/suite/run.hpp"
 #include "commands.hpp"
 
 namespace axisbench::app {

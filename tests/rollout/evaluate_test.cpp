@@ -1,4 +1,5 @@
-// `axisbench eval` / `report` end to end: the real binary against the real Python server.
+// `axisbench eval` / `report` end to end: the real binary against the real Python server; and
+// the lock that keeps a run directory to one run at a time.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -17,6 +18,7 @@
 #include "axisbench/policy/local_server.hpp"
 #include "axisbench/rollout/evaluate.hpp"
 #include "axisbench/score/report.hpp"
+#include "common/errors.hpp"
 #include "common/subprocess.hpp"
 
 namespace axisbench::rollout {
@@ -27,6 +29,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using core::Json;
+using testing::MessageOf;
 
 constexpr double kMinOracleRate = 0.90;  // issue 5: an oracle sweep succeeds >= 90%
 
@@ -314,6 +317,18 @@ TEST_F(EvaluateTest, HarnessKilledMidSweepThenRerunFinishesEveryEpisodeOnce) {
   const auto r = Eval(server.url(), out);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(Outcomes(out).size(), 16u);
+}
+
+TEST_F(EvaluateTest, ARunDirectoryHoldsOneRunAtATime) {
+  const fs::path out = dir_ / "run";
+  {
+    const RunLock first(out);
+    const std::string message = MessageOf([&] { RunLock second(out); });
+    EXPECT_NE(message.find("another run is writing there (pid " + std::to_string(::getpid()) + ")"),
+              std::string::npos)
+        << message;
+  }
+  EXPECT_NO_THROW(RunLock again(out));  // released with its holder
 }
 
 }  // namespace

@@ -1,1 +1,2 @@
-axisbench_test(suite_test SOURCES suite_test.cpp LIBS axisbench_suite axisbench_render)
+axisbench_test(suite_test SOURCES spec_test.cpp manifest_test.cpp fingerprint_test.cpp
+  LIBS axisbench_suite axisbench_render)

@@ -1,0 +1,139 @@
+#include "axisbench/suite/run.hpp"
+
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "axisbench/core/error.hpp"
+#include "axisbench/core/resources.hpp"
+#include "axisbench/rollout/provenance.hpp"
+#include "axisbench/score/scorecard.hpp"
+#include "axisbench/suite/fingerprint.hpp"
+#include "axisbench/suite/manifest.hpp"
+
+namespace axisbench::suite {
+
+using rollout::EpisodePlan;
+using rollout::EvalOptions;
+using rollout::PlanOutcome;
+
+namespace fs = std::filesystem;
+using core::Json;
+
+SuiteRunSummary RunSuite(const fs::path& suite_file, const SuiteRunOptions& options) {
+  const EvalOptions& o = options.eval;
+  rollout::ValidateOptions(o);
+  const FrozenSuite suite = LoadFrozenSuite(suite_file);
+  std::set<std::string> axes(options.axes.begin(), options.axes.end());
+  for (const auto& a : axes) {
+    bool known = false;
+    for (const auto& s : suite.spec.axes) known = known || s.name == a;
+    if (!known) throw InputError("--axes: " + suite.spec.name + " has no axis \"" + a + "\"");
+  }
+
+  SuiteRunSummary summary;
+  const std::set<int> finished = rollout::FinishedEpisodes(o.out);
+  std::vector<std::string> task_order;
+  std::map<std::string, std::vector<int>> todo;
+  Json counts = Json::object();
+  for (const auto& e : suite.episodes) {
+    Json& n = counts[e.axis][e.task];
+    n = n.is_null() ? 1 : n.get<int>() + 1;
+    if ((!axes.empty() && !axes.count(e.axis)) || !o.shard.Contains(e.index)) continue;
+    ++summary.total;
+    if (finished.count(e.index)) {
+      ++summary.already_done;
+      continue;
+    }
+    if (!todo.count(e.task)) task_order.push_back(e.task);
+    todo[e.task].push_back(e.index);
+  }
+
+  if (!todo.empty()) rollout::ProbePolicyServer(o);
+  // Before the first episode: does this machine render and simulate as the suite's did?
+  const MachineCheck machine = CheckMachine(suite, options.renderer);
+  const FingerprintCheck& fp = machine.fingerprints;
+  if (!fp.mismatches.empty()) {
+    if (options.strict_fingerprints) {
+      throw InputError(fp.mismatches.front() + (fp.mismatches.size() > 1
+                                                     ? " (and " + std::to_string(fp.mismatches.size() - 1) + " more)"
+                                                     : "") +
+                       "; --strict-fingerprints: not run");
+    }
+    summary.official = false;
+    summary.unofficial_reasons = fp.mismatches;
+  }
+  const rollout::RunLock lock(o.out);
+  const std::set<int> done = rollout::PrepareResume(o.out);
+
+  // The policy's metadata (the first worker records it) and the renderer's description.
+  std::map<std::string, task::TaskSpec> tasks;
+  for (const auto& e : suite.episodes) {
+    if (!tasks.count(e.task)) tasks.emplace(e.task, task::LoadTask(core::ResolveResource(e.task_file)));
+  }
+  Json provenance = rollout::DescribeRunHost();
+  provenance["renderer"] = machine.renderer;
+  provenance["commit"] = core::SourceCommit();
+  const Json spec_json = core::ReadJsonFile(suite_file);
+  Json run = {{"suite", {{"name", suite.spec.name}, {"sha256", suite.sha256}, {"file", suite_file.string()}}},
+              {"counts", counts},
+              {"axes_run", axes.empty() ? Json(nullptr) : Json(options.axes)},
+              {"shard", std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count)},
+              {"official", summary.official},
+              {"unofficial_reasons", summary.unofficial_reasons},
+              {"fingerprints", fp.details},
+              {"policy", {{"url", o.in_process_policy || o.episode_policy ? "in-process" : o.policy_url}}},
+              {"provenance", provenance},
+              {"constants", spec_json.at("protocol")},
+              {"aggregation", suite.spec.aggregation},
+              {"workers", o.workers},
+              {"batch", o.batch}};
+  core::WriteJsonFile(o.out / "suite_run.json", run);
+
+  PlanOutcome outcome;
+  for (const auto& name : task_order) {
+    const task::TaskSpec& t = tasks.at(name);
+    std::map<int, const SuiteEpisode*> by_index;
+    for (int i : todo.at(name)) by_index[i] = &suite.episodes[i];
+    EpisodePlan plan;
+    plan.task = &t;
+    plan.label = "suite " + name;
+    plan.observation = ProtocolObservation(suite.spec.protocol, t);
+    const SuiteEpisode& first = *by_index.begin()->second;
+    plan.max_steps = first.max_steps;
+    plan.replan_steps = first.replan_steps;
+    plan.setup = [&suite](int index) { return suite.episodes[index].setup; };
+    plan.describe = [&suite](int index) {
+      const SuiteEpisode& e = suite.episodes[index];
+      return Json{{"index", e.index}, {"id", e.id}, {"axis", e.axis}, {"task", e.task},
+                  {"seed", e.seed}};
+    };
+    for (const auto& [i, e] : by_index) {
+      if (e->max_steps != plan.max_steps || e->replan_steps != plan.replan_steps) {
+        throw InputError(e->id + ": max_steps and replan_steps must be the same for every "
+                         "episode of a task");
+      }
+    }
+    outcome = rollout::RunPlan(o, plan, todo.at(name), 0, static_cast<int>(todo.at(name).size()));
+    if (outcome.stopped) break;
+  }
+  if (fs::exists(o.out / "policy_metadata.json")) {  // what the first worker to connect saw
+    run["policy"]["metadata"] = core::ReadJsonFile(o.out / "policy_metadata.json");
+    core::WriteJsonFile(o.out / "suite_run.json", run);
+  }
+  for (const auto& rec : rollout::ReadEpisodes(o.out)) {
+    summary.successes += rec["success"].get<bool>();
+    if (!done.count(rec["index"].get<int>())) {
+      ++summary.ran;
+      summary.errors += !rec["error"].is_null();
+    }
+  }
+  if (fs::exists(o.out / "episodes.jsonl")) score::WriteScorecard({o.out}, std::nullopt);
+  if (outcome.stopped) {
+    throw Error("suite run stopped early: " + outcome.reason + "; " +
+                std::to_string(summary.ran) + " episodes recorded; rerun with the same --out to finish");
+  }
+  return summary;
+}
+
+}  // namespace axisbench::suite
