@@ -14,6 +14,7 @@
 #include "axisbench/core/resources.hpp"
 #include "axisbench/core/rng.hpp"
 #include "axisbench/sim/motion.hpp"
+#include "sim/grasp_lift.hpp"
 
 namespace axisbench::sim {
 namespace {
