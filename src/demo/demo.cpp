@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "axisbench/core/error.hpp"
@@ -137,9 +138,12 @@ void RecordDemoPart(const DemoOptions& o, const task::TaskSpec& task, int k, int
                     const fs::path& path, const fs::path& log) {
   io::DemoWriter writer(path, EnvArgs(task, o));
   const std::vector<cue::CueSpec> cues = DemoCues(task, o);
-  // The world model is built once per worker (URDFs parsed, meshes loaded once); each episode
-  // gets a fresh world of it.
+  // The world model is built once per worker (URDFs parsed, meshes loaded once), and one world
+  // of it is reset to each episode's placement: a reset world steps, and records states, bit
+  // for bit as a fresh one, so the file does not depend on the worker count and every demo
+  // replays from its first state (ReplayDemo's fresh world).
   const auto model = std::make_shared<const sim::WorldModel>(task::MakeWorldSpec(task));
+  std::optional<sim::World> world;
   Observer observer(task, model->VisualModel(), CueObservation(cues));
   EpisodeOptions eo;
   eo.build_observation = false;  // the expert reads the world, not the observation
@@ -147,16 +151,20 @@ void RecordDemoPart(const DemoOptions& o, const task::TaskSpec& task, int k, int
     core::Rng rng = core::Rng::ForEpisode(o.seed, static_cast<uint64_t>(i));
     const task::InitialPlacement placement = task::SampleInitialPlacement(task, rng);
     const uint64_t expert_seed = rng.NextU64();
-    sim::World world(model, task::SimPlacement(task, placement));
+    if (world) {
+      world->Reset(task::SimPlacement(task, placement));
+    } else {
+      world.emplace(model, task::SimPlacement(task, placement));
+    }
     const double azimuth = o.azimuths_deg[static_cast<size_t>(i) % o.azimuths_deg.size()];
     observer.SetEpisode(azimuth, {}, expert_seed);
-    ExpertPolicy expert(task, world, expert_seed);
+    ExpertPolicy expert(task, *world, expert_seed);
     io::DemoRecord demo;
     demo.seed = expert_seed;
     demo.attributes["azimuth_offset_deg"] = azimuth;
     demo.attributes["azimuth_deg"] = task.cameras.front.azimuth_deg + azimuth;
     const EpisodeStats s = RunEpisode(
-        world, observer, expert, task, eo,
+        *world, observer, expert, task, eo,
         [&](const sim::World& w, const Frame& f, const sim::Action& a) {
           Record(demo, w, f, a, cues);
         });

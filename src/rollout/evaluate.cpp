@@ -141,8 +141,9 @@ std::unique_ptr<Client> Connect(const EvalOptions& o, Args... args) {
 
 using Clock = std::chrono::steady_clock;
 
-// One episode a worker holds: its world, its observer (sharing the worker's renderer), its
-// video and the episode in progress. Held by pointer: the step callback refers to it.
+// One episode a worker holds: its world (made for the first episode, reset for the next), its
+// observer (sharing the worker's renderer), its video and the episode in progress. Held by
+// pointer: the step callback refers to it.
 struct Slot {
   int index = -1;
   std::unique_ptr<sim::World> world;
@@ -196,8 +197,10 @@ WorkerResult RunWorker(const EvalOptions& o, const EpisodePlan& plan, const std:
   WorkerResult r;
   if (todo.empty()) return r;
   const bool batched = o.batch > 1;
-  // The world model is built once per worker (URDFs parsed, meshes loaded once); each episode
-  // gets a fresh world of it. One renderer per worker, shared by the slots' observers.
+  // The world model is built once per worker (URDFs parsed, meshes loaded once), and each slot
+  // holds one world of it, reset to each of its episodes' placements (a reset world steps bit
+  // for bit as a fresh one: evaluate_test's WorldReuseTest). One renderer per worker, shared
+  // by the slots' observers.
   const task::TaskSpec& task = *plan.task;
   const auto model = std::make_shared<const sim::WorldModel>(task::MakeWorldSpec(task));
   const Observer renderer_owner(task, model->VisualModel(), plan.observation);
@@ -228,7 +231,12 @@ WorkerResult RunWorker(const EvalOptions& o, const EpisodePlan& plan, const std:
     const int index = todo[next++];
     slot.index = index;
     const EpisodeSetup setup = plan.setup(index);
-    slot.world = std::make_unique<sim::World>(model, task::SimPlacement(task, setup.placement));
+    sim::Placement placement = task::SimPlacement(task, setup.placement);
+    if (slot.world) {
+      slot.world->Reset(std::move(placement));
+    } else {
+      slot.world = std::make_unique<sim::World>(model, std::move(placement));
+    }
     slot.observer->SetEpisode(setup.azimuth_offset_deg, setup.camera_errors);
     if (o.episode_policy) g.policy = o.episode_policy(*slot.world, task, setup.seed);
     StepCallback record;

@@ -1,5 +1,6 @@
-// `axisbench eval` / `report` end to end: the real binary against the real Python server; and
-// the lock that keeps a run directory to one run at a time.
+// `axisbench eval` / `report` end to end: the real binary against the real Python server; the
+// lock that keeps a run directory to one run at a time; and the worker's world, reset for each
+// episode, against fresh worlds.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -9,15 +10,22 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <set>
 #include <nlohmann/json.hpp>
 #include <thread>
 
 #include "axisbench/core/json.hpp"
 #include "axisbench/core/resources.hpp"
+#include "axisbench/core/rng.hpp"
 #include "axisbench/policy/local_server.hpp"
+#include "axisbench/rollout/episode.hpp"
 #include "axisbench/rollout/evaluate.hpp"
+#include "axisbench/rollout/observer.hpp"
+#include "axisbench/rollout/sweep.hpp"
 #include "axisbench/score/report.hpp"
+#include "axisbench/sim/world.hpp"
+#include "axisbench/task/placement.hpp"
 #include "common/errors.hpp"
 #include "common/subprocess.hpp"
 
@@ -329,6 +337,85 @@ TEST_F(EvaluateTest, ARunDirectoryHoldsOneRunAtATime) {
         << message;
   }
   EXPECT_NO_THROW(RunLock again(out));  // released with its holder
+}
+
+// A worker keeps one world per slot and resets it for each episode: that must step bit for bit
+// as a fresh world of the episode's placement would. The scripted expert (no rendering) on
+// sampled placements of a task with a loose object and one with an articulated one: success,
+// steps, executed actions and the final state agree exactly, episode after episode.
+TEST(WorldReuseTest, EpisodesOnOneResetWorldEndAsOnFreshWorlds) {
+  constexpr int kEpisodes = 4;
+  for (const char* name : {"tasks/pick_up_bowl.json", "tasks/open_drawer.json"}) {
+    const task::TaskSpec task = task::LoadTask(core::ResolveResource(name));
+    const auto model = std::make_shared<const sim::WorldModel>(task::MakeWorldSpec(task));
+    Observer observer(task, model->VisualModel());
+    EpisodeOptions options;
+    options.render = false;
+    options.build_observation = false;
+    const auto run = [&](sim::World& world, uint64_t seed) {
+      observer.SetEpisode(0.0, {}, seed);
+      ExpertPolicy expert(task, world, seed);
+      return RunEpisode(world, observer, expert, task, options);
+    };
+    sim::World reused(model, task::SimPlacement(task, task::DefaultPlacement(task)));
+    for (int i = 0; i < kEpisodes; ++i) {
+      core::Rng rng = core::Rng::ForEpisode(11, static_cast<uint64_t>(i));
+      const sim::Placement placement =
+          task::SimPlacement(task, task::SampleInitialPlacement(task, rng));
+      sim::World fresh(model, placement);
+      const EpisodeStats a = run(fresh, i);
+      reused.Reset(placement);
+      const EpisodeStats b = run(reused, i);
+      const std::string where = std::string(name) + " episode " + std::to_string(i);
+      EXPECT_TRUE(a.error.empty() && b.error.empty()) << where;
+      EXPECT_EQ(a.success, b.success) << where;
+      EXPECT_EQ(a.steps, b.steps) << where;
+      EXPECT_EQ(a.success_step, b.success_step) << where;
+      EXPECT_EQ(a.actions_hash, b.actions_hash) << where;
+      EXPECT_EQ(fresh.GetState(), reused.GetState()) << where;  // every entry, exactly
+      EXPECT_GT(a.steps, 0) << where;
+    }
+  }
+}
+
+// The same through the worker loop: the records `eval` writes (one worker, one slot, its world
+// reset for each episode) are those of each episode run alone on a fresh world.
+TEST_F(EvaluateTest, RecordsOfAWorkersResetWorldAreThoseOfFreshWorlds) {
+  constexpr int kEpisodes = 3;
+  EvalOptions o;
+  o.task = core::ResolveResource("tasks/pick_up_bowl.json");
+  o.sweep = core::ResolveResource("tasks/sweeps/pick_up_bowl_4x4.json");
+  o.out = dir_ / "expert";
+  o.limit = kEpisodes;
+  o.progress = false;
+  o.episode_policy = [](const sim::World& world, const task::TaskSpec& task, uint64_t seed) {
+    return std::make_unique<ExpertPolicy>(task, world, seed);
+  };
+  RunEvaluation(o, {});  // before this process holds an EGL context: the worker forks
+  const std::vector<Json> records = ReadEpisodes(o.out);
+  ASSERT_EQ(records.size(), static_cast<size_t>(kEpisodes));
+
+  const task::TaskSpec task = task::LoadTask(o.task);
+  const SweepSpec sweep = LoadSweep(o.sweep);
+  const EpisodePlan plan = SweepPlan(task, sweep);
+  const auto model = std::make_shared<const sim::WorldModel>(task::MakeWorldSpec(task));
+  Observer observer(task, model->VisualModel(), plan.observation);
+  for (const Json& record : records) {
+    const int index = record["index"].get<int>();
+    const EpisodeSetup setup = plan.setup(index);
+    sim::World world(model, task::SimPlacement(task, setup.placement));
+    observer.SetEpisode(setup.azimuth_offset_deg, setup.camera_errors);
+    ExpertPolicy expert(task, world, setup.seed);
+    EpisodeOptions options;
+    options.max_steps = plan.max_steps;
+    options.replan_steps = plan.replan_steps;
+    options.episode_id = index;
+    const EpisodeStats s = RunEpisode(world, observer, expert, task, options);
+    EXPECT_EQ(record["success"].get<bool>(), s.success) << index;
+    EXPECT_EQ(record["steps"].get<int>(), s.steps) << index;
+    EXPECT_EQ(record["success_step"].get<int>(), s.success_step) << index;
+    EXPECT_EQ(record["actions_hash"].get<std::string>(), HashHex(s.actions_hash)) << index;
+  }
 }
 
 }  // namespace
