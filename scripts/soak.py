@@ -24,7 +24,7 @@ import time
 
 site.addsitedir(str(pathlib.Path(__file__).resolve().parents[1] / "python"))  # the package
 from axisbench.paths import ROOT  # noqa: E402
-from axisbench.serving import ReferenceServer, ServerError  # noqa: E402
+from axisbench.serve.launch import ReferenceServer, ServerError  # noqa: E402
 SAMPLE_PERIOD_S = 0.5
 STARTUP_TIMEOUT_S = 30
 

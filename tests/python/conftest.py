@@ -9,7 +9,7 @@ import pytest
 
 from axisbench.paths import BINARY, PYTHON, ROOT, SCRIPTS  # noqa: F401 (shared)
 from axisbench import numerics
-from axisbench.serving import START_TIMEOUT_S, ReferenceServer
+from axisbench.serve.launch import START_TIMEOUT_S, ReferenceServer
 
 # Before any test module imports torch: in-process model code (bc_model) computes as the pinned
 # trainer and server subprocesses do.
@@ -17,7 +17,7 @@ numerics.pin()
 
 @contextlib.contextmanager
 def policy_server(*args, start_timeout_s=START_TIMEOUT_S):
-    """scripts/serve_policy.py ARGS on a free loopback port (axisbench.serving); yields its
+    """scripts/serve_policy.py ARGS on a free loopback port (axisbench.serve.launch); yields its
     ws:// url and stops it."""
     with ReferenceServer(args, start_timeout_s=start_timeout_s) as server:
         yield server.url

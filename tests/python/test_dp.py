@@ -363,7 +363,7 @@ BATCH_ACTION_TOL = 1e-5  # harness units: one batched forward against single one
 
 def test_infer_batch_keeps_one_history_per_entry(demos, bc_encoder, tmp_path):
     import argparse
-    from axisbench import serve_policy
+    from axisbench.serve.dp import DPPolicy
     ckpt = tmp_path / "dp.pt"
     train_dp(demos, bc_encoder, ckpt, 5)
     args = argparse.Namespace(checkpoint=str(ckpt), threads=1, action_dim=7, chunk=None,
@@ -371,11 +371,11 @@ def test_infer_batch_keeps_one_history_per_entry(demos, bc_encoder, tmp_path):
     with h5py.File(demos, "r") as f:
         a = [observation(f["data/demo_0/obs"], t) for t in (0, 8, 16)]
         b = [observation(f["data/demo_3/obs"], t) for t in (0, 8, 16)]
-    batched = serve_policy.DPPolicy(args)
+    batched = DPPolicy(args)
     together = [batched.infer_batch([x, y]) for x, y in zip(a, b)]
     alone = []
     for episode in (a, b):
-        single = serve_policy.DPPolicy(args)
+        single = DPPolicy(args)
         alone.append([single.infer(x)["actions"] for x in episode])
     for t in range(3):
         for entry in (0, 1):
@@ -383,7 +383,7 @@ def test_infer_batch_keeps_one_history_per_entry(demos, bc_encoder, tmp_path):
                                        atol=BATCH_ACTION_TOL)
     assert batched.stats()["episodes_seen"] == 2 and batched.stats()["queries"] == 6
     # --batch-invariant: one sampler call per entry, each answer the unbatched one bit for bit.
-    invariant = serve_policy.DPPolicy(argparse.Namespace(**{**vars(args), "batch_invariant": True}))
+    invariant = DPPolicy(argparse.Namespace(**{**vars(args), "batch_invariant": True}))
     for t, (x, y) in enumerate(zip(a, b)):
         for entry, reply in enumerate(invariant.infer_batch([x, y])):
             assert np.array_equal(reply["actions"], alone[entry][t])

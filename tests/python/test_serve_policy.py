@@ -1,5 +1,5 @@
-"""scripts/serve_policy.py: its msgpack-numpy helpers and the server, driven by a websockets
-client. Run with /usr/bin/python3 -m pytest (Debian's numpy, msgpack, websockets)."""
+"""scripts/serve_policy.py (axisbench.serve): its msgpack-numpy helpers and the server, driven
+by a websockets client. Run with /usr/bin/python3 -m pytest (Debian's numpy, msgpack, websockets)."""
 
 import asyncio
 import contextlib
@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 import websockets
 
-from axisbench import protocol, serve_policy as sp  # noqa: E402
+from axisbench import protocol  # noqa: E402
+from axisbench.serve import faults, server as serve_server  # noqa: E402
 from conftest import ROOT, SCRIPTS  # noqa: E402
 
 SCRIPT = SCRIPTS / "serve_policy.py"
@@ -155,7 +156,7 @@ def test_faults_for_testing():
 def test_help_documents_the_testing_aids():
     out = subprocess.run(["/usr/bin/python3", str(SCRIPT), "--help"], capture_output=True,
                          text=True, check=True).stdout
-    for fault in sp.FAULTS:
+    for fault in faults.FAULTS:
         assert fault in out
 
 
@@ -164,4 +165,4 @@ def test_numpy_unmask_matches_websockets(n):
     from websockets.utils import apply_mask
     data = bytes((i * 7 + 3) % 256 for i in range(n))
     mask = b"\x12\x34\xab\xcd"
-    assert sp._numpy_apply_mask(data, mask) == apply_mask(data, mask)
+    assert serve_server._numpy_apply_mask(data, mask) == apply_mask(data, mask)

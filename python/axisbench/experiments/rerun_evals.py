@@ -17,7 +17,7 @@ import sys
 import time
 
 from axisbench.paths import BINARY, ROOT
-from axisbench.serving import ReferenceServer
+from axisbench.serve.launch import ReferenceServer
 
 
 def outcomes(run_dir):

@@ -40,15 +40,17 @@ import time
 from axisbench.experiments import study as study_mod
 from axisbench.experiments import summarize
 from axisbench.paths import ROOT
-from axisbench.serving import ReferenceServer, ServerError, log_tail
+from axisbench.serve.launch import ReferenceServer, ServerError, log_tail
 
 PY = "/usr/bin/python3"
 HARNESS_SOURCES = ("CMakeLists.txt", "src", "include", "robots", "tasks/assets")
 PACKAGE = "python/axisbench/"
 TRAIN_SCRIPTS = tuple(PACKAGE + m for m in ("train_bc.py", "bc_model.py", "cue_format.py",
                                             "numerics.py"))
-SERVER_SCRIPTS = tuple(PACKAGE + m for m in ("serve_policy.py", "protocol.py", "bc_model.py",
-                                             "cue_format.py", "numerics.py"))
+# The server: its package (every module, so a new one is counted) and the modules it uses.
+SERVER_PACKAGE = PACKAGE + "serve"
+SERVER_SCRIPTS = tuple(PACKAGE + m for m in ("protocol.py", "bc_model.py", "cue_format.py",
+                                             "numerics.py"))
 # Only Diffusion Policy stages depend on dp_model.py: its edits leave BC caches alone.
 DP_SCRIPTS = (PACKAGE + "dp_model.py",)
 DONE = "done.json"
@@ -112,7 +114,8 @@ class Runner:
         self.batch = batch
         self.harness = study_mod.tree_digest(HARNESS_SOURCES)
         self.train_digest = study_mod.key(*[study_mod.file_digest(p) for p in TRAIN_SCRIPTS])
-        self.server_digest = study_mod.key(*[study_mod.file_digest(p) for p in SERVER_SCRIPTS])
+        self.server_digest = study_mod.key(study_mod.tree_digest((SERVER_PACKAGE,), (".py",)),
+                                           *[study_mod.file_digest(p) for p in SERVER_SCRIPTS])
         self.dp_digest = study_mod.key(*[study_mod.file_digest(p) for p in DP_SCRIPTS])
         self.stages = []
         self.datasets, self.models, self.runs, self.suite_runs = {}, {}, {}, {}
