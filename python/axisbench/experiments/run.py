@@ -248,7 +248,7 @@ class Runner:
             cmd += ["--cues", ",".join(r["cues"])]
         run_logged(cmd, stage.dir / "log.txt")
         run_logged([PY, ROOT / "scripts/inspect_demos.py", out], stage.dir / "log.txt")
-        return {"expert": summarize.demo_facts(stage.dir / "demo.json")}
+        return {"expert": summarize.read.demo_facts(stage.dir / "demo.json")}
 
     def train(self, stage):
         v = next(x for x in self.study["variants"] if x["name"] == stage.meta["variant"])
@@ -271,7 +271,8 @@ class Runner:
             cmd += ["--" + k.replace("_", "-"),
                     ",".join(map(str, val)) if isinstance(val, list) else val]
         run_logged(cmd, stage.dir / "log.txt")
-        return {"train": summarize.train_facts(json.loads(out.with_suffix(".json").read_text()))}
+        facts = json.loads(out.with_suffix(".json").read_text())
+        return {"train": summarize.read.train_facts(facts)}
 
     def evaluate(self, stage):
         m = stage.meta
@@ -297,7 +298,7 @@ class Runner:
                        (["--cues", ",".join(cues)] if cues else []), stage.dir / "log.txt")
         served = {} if m["seed"] is None else \
             {"model_file": self.model_path(m["variant"], m["seed"]).name}
-        return {"serve": summarize.serve_facts(json.loads(stats.read_text())), **served}
+        return {"serve": summarize.read.serve_facts(json.loads(stats.read_text())), **served}
 
     @staticmethod
     def serve(stage, server_args):
@@ -330,7 +331,7 @@ class Runner:
         run_logged([self.binary, "suite", "score", run_dir, "--label",
                     f"{m['label']} (seed {m['seed']})"], stage.dir / "log.txt")
         routed = json.loads(stats.read_text()).get("routes", {})
-        return {"serve": {t: summarize.serve_facts(r) for t, r in routed.items()}}
+        return {"serve": {t: summarize.read.serve_facts(r) for t, r in routed.items()}}
 
     # ---- execution ----
     def execute(self, dry_run=False):
