@@ -1,5 +1,5 @@
-"""axisbench's Python side: the wire protocol (protocol), the reference policy server
-(serve_policy), the behaviour-cloning model and its trainer (bc_model, train_bc), the demo file
+"""axisbench's Python side: the wire protocol (protocol), the reference policy server and its
+policies (serve), the behaviour-cloning model and its trainer (bc_model, train_bc), the demo file
 checker (inspect_demos), the study runner and its summaries (experiments), the checkout's paths
 (paths) and the CPU-kernel pin that makes training reproduce across machines (numerics).
 

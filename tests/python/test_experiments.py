@@ -24,7 +24,7 @@ STUDIES = [s for s in ALL_STUDIES if not ONLY or s.stem in ONLY]
 TASK_STUDIES = [s for s in STUDIES if "tasks" in json.loads(s.read_text())]
 RUN_TIMEOUT_S = 900
 WILSON_SLACK = 1e-12  # a rate lies inside its own interval, up to rounding
-from axisbench.experiments import summarize  # noqa: E402
+from axisbench.experiments.summarize import figures, read, tables  # noqa: E402
 
 
 def run(study, out, cache, *extra, check=True):
@@ -269,7 +269,7 @@ def test_task_study_summarises_each_task_with_the_expert_beside_it(study, quick_
                 assert kept and holds(v["train"], kept), (t, b, v["train"])
                 assert v["sweep"]["replan_steps"] == settings["sweep"]["replan_steps"]
             # the settings cell names the learner and its training length
-            text = summarize.settings_text(entry["settings"])
+            text = tables.settings_text(entry["settings"])
             assert f"| {entry['label']} | {text} |" in md
             first = summary["variants"][f"{t}-{bases[0]}"]["train"]
             if first.get("policy") == "dp":
@@ -277,12 +277,12 @@ def test_task_study_summarises_each_task_with_the_expert_beside_it(study, quick_
             else:
                 assert "epochs" in text and f"chunk {entry['settings']['chunk']}" in text
             base_rate = entry["variants"][bases[0]]["overall"]["success_rate"]
-            assert entry["baseline_near_zero"] == (base_rate <= summarize.NEAR_ZERO_RATE)
+            assert entry["baseline_near_zero"] == (base_rate <= read.NEAR_ZERO_RATE)
             note = f"**{entry['label']}: no evidence for or against the cue.**"
             assert (note in md) == entry["baseline_near_zero"]
             if entry["baseline_near_zero"]:  # the expert's rate stated in the same note
                 line = next(l for l in md.splitlines() if note in l)
-                assert summarize.cell(entry["expert"]) in line
+                assert tables.cell(entry["expert"]) in line
 
 
 def test_a_task_study_runs_a_task_at_a_time_from_the_same_cache(quick_runs):
@@ -371,10 +371,10 @@ def test_demo_facts_count_every_expert_episode(tmp_path):
                                 "wall_s": 40.0,
                                 "expert": {"episodes": 40, "successes": 37, "success_rate": 0.925,
                                            "wilson95": interval}}))
-    facts = summarize.demo_facts(path)
+    facts = read.demo_facts(path)
     assert (facts["successes"], facts["episodes"], facts["kept"]) == (37, 40, 37)
     assert facts["wilson95"] == interval
-    assert summarize.demo_facts(tmp_path / "missing.json") == {}
+    assert read.demo_facts(tmp_path / "missing.json") == {}
 
 
 def test_grouped_bar_chart_draws_each_rate_and_keeps_the_legend_inside(tmp_path):
@@ -383,7 +383,7 @@ def test_grouped_bar_chart_draws_each_rate_and_keeps_the_legend_inside(tmp_path)
               ("Plucker rays (RGB + rays)", [(0.5, 0.4, 0.6), (0.0, 0.0, 0.1)]),
               ("AxisGuide (RGB + cue)", [(0.25, 0.2, 0.3), (None, 0, 0)]),
               ("expert (demos)", [(1.0, 0.9, 1.0), (1.0, 0.9, 1.0)])]
-    name = summarize.bar_chart(tmp_path / "bars.png", "t", ["task_a", "task_b"], series)
+    name = figures.bar_chart(tmp_path / "bars.png", "t", ["task_a", "task_b"], series)
     img = __import__("cv2").imread(str(tmp_path / name))[:, :, ::-1]  # RGB
 
     black = np.all(img == 0, axis=2).sum(axis=1)
@@ -443,14 +443,14 @@ def test_azimuth_tables_give_the_average_the_difference_and_the_spread_over_seed
     ev = {"label": "angles", "variants": {}, "references": {}}
     for name, by_seed in rates.items():
         runs = [synthetic_run(tmp_path / f"{name}_{s}", by_seed[s], 4) for s in seeds]
-        per_seed = {str(s): summarize.breakdown(summarize.run_report(r, BINARY))
+        per_seed = {str(s): read.breakdown(read.run_report(r, BINARY))
                     for s, r in zip(seeds, runs)}
-        pooled = summarize.breakdown(summarize.pooled_report(runs, tmp_path / f"{name}_pooled",
+        pooled = read.breakdown(read.pooled_report(runs, tmp_path / f"{name}_pooled",
                                                              name, BINARY))
-        ev["variants"][name] = summarize.variant_entry(name + " label", per_seed, pooled, seeds)
+        ev["variants"][name] = read.variant_entry(name + " label", per_seed, pooled, seeds)
     names = [{"name": "base"}, {"name": "cue"}]
     e = {"label": "angles", "sweep_json": {"perturbations": [{}]}}
-    md = "\n".join(summarize.eval_markdown(e, ev, names, seeds, {}))
+    md = "\n".join(tables.eval_markdown(e, ev, names, seeds, {}))
     pooled = table_after(md, "Per camera azimuth offset (pooled over seeds):")
     assert pooled[0] == ["policy", "-40°", "+40°", "average"]
     # base: -40 pools 3/8, 40 pools 7/8; the average is the mean of the columns
