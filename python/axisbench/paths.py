@@ -13,3 +13,21 @@ BINARY = pathlib.Path(os.environ.get("AXISBENCH_BINARY") or ROOT / "build/src/ap
 PYTHON = "/usr/bin/python3"
 # The executables (thin launchers of this package's modules).
 SCRIPTS = ROOT / "scripts"
+# What the study runner writes into each finished stage's folder, <cache>/<kind>/<key>/.
+STAGE_RECORD = "done.json"
+OUTSIDE_NOTE = "(outside the checkout and the study cache: the file name only)"
+
+
+def portable(path) -> str:
+    """How a file is named in what travels (metadata, summaries, committed results): never by
+    this machine's absolute path. A file in a study runner's stage (a folder holding
+    STAGE_RECORD, wherever the cache is) by the stage's kind and cache key,
+    "models/<key>/model.pt"; else a file in the checkout relative to ROOT; else its name and
+    OUTSIDE_NOTE. A relative `path` is the working directory's."""
+    p = pathlib.Path(path).resolve()
+    for stage in p.parents:
+        if (stage / STAGE_RECORD).is_file() and len(stage.parents) >= 2:
+            return str(p.relative_to(stage.parent.parent))
+    if p.is_relative_to(ROOT):
+        return str(p.relative_to(ROOT))
+    return f"{p.name} {OUTSIDE_NOTE}"

@@ -501,3 +501,57 @@ def test_a_routed_server_answers_each_prompt_with_its_tasks_checkpoint(trained, 
     for g, w in zip(got, want):  # one pass per entry (--batch-invariant): bit for bit
         assert np.array_equal(g, w)
     assert isinstance(refused, str) and "no --route for the prompt 'juggle the plates'" in refused
+
+
+def served_metadata(*server_args):
+    """The metadata a server started with `server_args` sends on connecting."""
+    import asyncio
+    import websockets
+    from axisbench import protocol
+
+    async def connect(url):
+        async with websockets.connect(url, max_size=None, compression=None) as ws:
+            return protocol.unpackb(await ws.recv())
+
+    with policy_server(*server_args) as url:
+        return asyncio.run(connect(url))
+
+
+def strings(obj):
+    """Every string in a JSON-like value, keys included."""
+    if isinstance(obj, dict):
+        return [s for k, v in obj.items() for s in [str(k), *strings(v)]]
+    if isinstance(obj, (list, tuple)):
+        return [s for v in obj for s in strings(v)]
+    return [obj] if isinstance(obj, str) else []
+
+
+def test_served_metadata_names_the_checkpoint_without_this_machines_paths(trained, tmp_path):
+    """The metadata travels into scorecards (policy_metadata.json): a checkpoint in the checkout
+    is named relative to it, one in a study cache's stage by its kind and key, a file outside
+    both (here the demonstrations) by its name and a note."""
+    import shutil
+    from axisbench import paths
+    _, ckpt = trained
+    inside = ROOT / "results" / "tmp" / f"test_bc_metadata_{os.getpid()}"
+    stage = tmp_path / "cache" / "models" / "0123456789abcdef0123"
+    stage.mkdir(parents=True)
+    (stage / paths.STAGE_RECORD).write_text("{}")
+    shutil.copyfile(ckpt, stage / "model.pt")
+    try:
+        inside.mkdir(parents=True)
+        shutil.copyfile(ckpt, inside / "policy.pt")
+        plain = served_metadata("--policy", "bc", "--checkpoint", inside / "policy.pt")
+        routed = served_metadata("--policy", "bc",
+                                 "--route", f"pick_up_bowl={inside / 'policy.pt'}",
+                                 "--route", f"open_drawer={stage / 'model.pt'}")
+    finally:
+        shutil.rmtree(inside, ignore_errors=True)
+    relative = str((inside / "policy.pt").relative_to(ROOT))
+    assert plain["checkpoint"] == relative
+    assert plain["demos_file"] == f"demos.hdf5 {paths.OUTSIDE_NOTE}"
+    assert routed["routes"]["pick_up_bowl"]["checkpoint"] == relative
+    assert routed["routes"]["open_drawer"]["checkpoint"] == "models/0123456789abcdef0123/model.pt"
+    for meta in (plain, routed):
+        for s in strings(meta):
+            assert not s.startswith("/") and str(tmp_path) not in s and str(ROOT) not in s, s

@@ -105,6 +105,37 @@ def test_study_runs_quick_and_summarises_every_variant(study, quick_runs):
     assert all("ETA" in l for l, s in zip(stage_lines, summary["stages"]) if s["ran"])
 
 
+def json_strings(obj):
+    """Every string in a JSON value, keys included."""
+    if isinstance(obj, dict):
+        return [s for k, v in obj.items() for s in [k, *json_strings(v)]]
+    if isinstance(obj, list):
+        return [s for v in obj for s in json_strings(v)]
+    return [obj] if isinstance(obj, str) else []
+
+
+@pytest.mark.parametrize("study", STUDIES, ids=[s.stem for s in STUDIES])
+def test_what_a_study_run_writes_names_no_path_of_this_machine(study, quick_runs):
+    """A study's output folder is committed: its summary, stages and the suite runs' copies
+    (the server's metadata in policy_metadata.json and the scorecards) name files relative to
+    the checkout or by their place in the cache ("models/<key>/model.pt", "reports/<tag>"),
+    though this run's study file is given by its absolute path and its cache is outside the
+    checkout."""
+    out, cache, _ = quick_runs[study.stem]
+    files = [out / "summary.json", out / "stages.json", *sorted(out.glob("suite/*/*.json"))]
+    for f in files:
+        for s in json_strings(json.loads(f.read_text())):
+            assert not s.startswith("/") and str(cache) not in s and str(ROOT) not in s, \
+                f"{f.relative_to(out)}: {s}"
+    summary = json.loads(files[0].read_text())
+    assert summary["file"] == f"experiments/{study.name}"
+    for ev in summary["evals"].values():
+        for entry in ev["variants"].values():
+            if "report_dir" in entry:
+                assert entry["report_dir"].startswith("reports/")
+                assert (cache / entry["report_dir"] / "report.json").is_file()
+
+
 def test_a_second_run_does_no_work(quick_runs):
     out, cache, _ = quick_run_of(quick_runs, "novel_position")
     first = json.loads((out / "summary.json").read_text())
@@ -483,7 +514,7 @@ def test_viewpoint_quick_run_has_the_angle_table_with_the_bowl_in_distribution(q
         assert summary["variants"][name]["views"] == ["front"]
         assert list(entry["pooled"]["azimuths"]) == angles
         # the pooled run holds every episode of every seed's sweep, counted by the C++
-        pooled = json.loads((ROOT / entry["report_dir"] / "report.json").read_text())
+        pooled = json.loads((cache / entry["report_dir"] / "report.json").read_text())
         assert pooled["expected_episodes"] == pooled["overall"]["episodes"] + pooled["overall"]["errors"]
         assert list(pooled["per_azimuth"]) == sorted(angles)
         splits = entry["pooled"]["splits"]

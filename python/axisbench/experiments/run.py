@@ -39,7 +39,7 @@ import time
 
 from axisbench.experiments import study as study_mod
 from axisbench.experiments import summarize
-from axisbench.paths import ROOT
+from axisbench.paths import ROOT, STAGE_RECORD
 from axisbench.serve.launch import ReferenceServer, ServerError, log_tail
 
 PY = "/usr/bin/python3"
@@ -49,11 +49,11 @@ TRAIN_SCRIPTS = tuple(PACKAGE + m for m in ("train_bc.py", "bc_model.py", "cue_f
                                             "numerics.py"))
 # The server: its package (every module, so a new one is counted) and the modules it uses.
 SERVER_PACKAGE = PACKAGE + "serve"
-SERVER_SCRIPTS = tuple(PACKAGE + m for m in ("protocol.py", "bc_model.py", "cue_format.py",
-                                             "numerics.py"))
+SERVER_SCRIPTS = tuple(PACKAGE + m for m in ("protocol.py", "paths.py", "bc_model.py",
+                                             "cue_format.py", "numerics.py"))
 # Only Diffusion Policy stages depend on dp_model.py: its edits leave BC caches alone.
 DP_SCRIPTS = (PACKAGE + "dp_model.py",)
-DONE = "done.json"
+DONE = STAGE_RECORD  # paths.portable names a stage's files by it
 
 
 class StageError(Exception):

@@ -4,11 +4,12 @@ checkpoint, loaded by one of this package's model modules, and its inference tim
 policy to axisbench.serve.policies.POLICIES to serve it."""
 
 import importlib
-import pathlib
 import sys
 import time
 
 import numpy as np
+
+from axisbench.paths import portable
 
 
 class BasePolicy:
@@ -75,12 +76,16 @@ class LearnedPolicy(BasePolicy):
             loaded = getattr(module, self.PREDICTOR)(args.checkpoint)
         except ValueError as e:
             raise SystemExit(f"serve_policy: --policy {self.name}: {e}") from None
-        self.checkpoint_file = str(pathlib.Path(args.checkpoint).resolve())
-        self.demos_file = str(loaded.checkpoint.get("train", {}).get("demos_file", ""))
+        # Named as paths.portable names them: the metadata travels into scorecards.
+        self.checkpoint_file = portable(args.checkpoint)
+        demos = loaded.checkpoint.get("train", {}).get("demos_file")
+        self.demos_file = portable(demos) if demos else ""
         return module, loaded
 
     def metadata(self):
-        """With the checkpoint served and the demonstrations it learned."""
+        """With the checkpoint served and the demonstrations it learned (paths.portable's
+        names: relative to the checkout, a study cache's "models/<key>/model.pt", or a file
+        name and a note; never this machine's absolute path)."""
         return {**super().metadata(), "checkpoint": self.checkpoint_file,
                 "demos_file": self.demos_file}
 

@@ -13,6 +13,7 @@ import statistics
 import subprocess
 
 from axisbench.experiments import study as study_mod
+from axisbench.paths import portable
 
 SPLITS = study_mod.SPLITS
 
@@ -108,9 +109,12 @@ def pooled_report(runs, dest, label, binary):
 
 
 def study_header(st):
-    """What summary.json says of the study itself, before any result."""
-    return {"study": st["name"], "title": st["title"], "file": st["file"],
-            "quick": st["quick_mode"], "seeds": st["seeds"], "datasets": st["datasets"],
+    """What summary.json says of the study itself, before any result (its files named as
+    paths.portable names them)."""
+    datasets = {name: {**recipe, "task": portable(study_mod.resolve(recipe["task"]))}
+                for name, recipe in st["datasets"].items()}
+    return {"study": st["name"], "title": st["title"], "file": portable(st["file"]),
+            "quick": st["quick_mode"], "seeds": st["seeds"], "datasets": datasets,
             "variants": {v["name"]: {k: v[k] for k in ("label", "dataset", "views", "cues",
                                                          "train", "sweep", "task_name", "base")
                                      if k in v}
@@ -120,7 +124,9 @@ def study_header(st):
 
 def collect(st, runner, out, binary):
     """The study's results collected from the runner's cache (every episode, per seed and
-    pooled); the heatmaps of grid sweeps copied into `out` and named in result["figures"]."""
+    pooled); the heatmaps of grid sweeps copied into `out` and named in result["figures"]. A
+    pooled report is named by its place in the cache ("reports/<tag>"), as a stage is by its
+    key."""
     reports = runner.cache / "reports"
     seeds = st["seeds"]
     result = study_header(st)
@@ -133,6 +139,7 @@ def collect(st, runner, out, binary):
         sweep = e["sweep_json"]
         grid = sweep.get("grid")  # none: placements from the training distribution
         ev = {"label": e["label"], "sweep": sweep, "variants": {}, "references": {}}
+        pooled_dirs = {}  # variant -> its pooled report, where the sweep has a grid
         for v in (v for v in st["variants"] if v["name"] in e["variants"]):
             run_dirs = [runner.runs[(e["name"], v["name"], s)].dir / "run" for s in seeds]
             per_seed = {}
@@ -150,7 +157,8 @@ def collect(st, runner, out, binary):
             entry = variant_entry(v["label"], per_seed, breakdown(pooled), seeds)
             ev["variants"][v["name"]] = entry
             if grid and grid.get("nx", 1) * grid.get("ny", 1) > 1:
-                entry["report_dir"] = os.path.relpath(pooled_dir, study_mod.ROOT)  # no host paths
+                entry["report_dir"] = str(pooled_dir.relative_to(runner.cache))  # no host paths
+                pooled_dirs[v["name"]] = pooled_dir
                 for png in sorted(pooled_dir.glob("heatmap_*.png")):
                     name = f"heatmap_{e['name']}_{v['name']}_{png.stem[len('heatmap_'):]}.png"
                     shutil.copyfile(png, out / name)
@@ -161,12 +169,10 @@ def collect(st, runner, out, binary):
                 ev["references"][r["name"]] = {"label": r["label"],
                                                "pooled": breakdown(run_report(d, binary))}
         for a, b in st["compare"]:
-            if a in ev["variants"] and b in ev["variants"] and "report_dir" in ev["variants"][a]:
-                dest = reports / (pathlib.Path(ev["variants"][a]["report_dir"]).name + "_vs_" +
-                                  pathlib.Path(ev["variants"][b]["report_dir"]).name)
-                subprocess.run([binary, "report", str(study_mod.resolve(ev["variants"][a]["report_dir"])),
-                                "--compare", str(study_mod.resolve(ev["variants"][b]["report_dir"])),
-                                "--out", str(dest)],
+            if a in pooled_dirs and b in pooled_dirs:
+                dest = reports / f"{pooled_dirs[a].name}_vs_{pooled_dirs[b].name}"
+                subprocess.run([binary, "report", str(pooled_dirs[a]),
+                                "--compare", str(pooled_dirs[b]), "--out", str(dest)],
                                check=True, stdout=subprocess.DEVNULL)
                 for png in sorted(dest.glob("compare_*.png")):
                     name = f"compare_{e['name']}_{b}_minus_{a}_{png.stem[len('compare_'):]}.png"
@@ -212,7 +218,7 @@ def suite_results(st, runner, out, binary):
             "wall_s": stage.recorded()["wall_s"], "serve": stage.recorded().get("serve", {})}
     subprocess.run([binary, "leaderboard", *cards, "--out", str(dest_root)], check=True,
                    stdout=subprocess.DEVNULL)
-    return {"file": suite["file"], "name": suite["name"], "sha256": suite["sha256"],
+    return {"file": portable(study_mod.resolve(suite["file"])), "name": suite["name"], "sha256": suite["sha256"],
             "axes": suite["axes"], "shard": suite.get("shard"), "entries": entries}
 
 
