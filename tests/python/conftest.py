@@ -23,6 +23,16 @@ def policy_server(*args, start_timeout_s=START_TIMEOUT_S):
         yield server.url
 
 
+def json_strings(obj):
+    """Every string in a JSON-like value (dicts, lists, tuples), keys included: where a test
+    looks for a host path."""
+    if isinstance(obj, dict):
+        return [s for k, v in obj.items() for s in [str(k), *json_strings(v)]]
+    if isinstance(obj, (list, tuple)):
+        return [s for v in obj for s in json_strings(v)]
+    return [obj] if isinstance(obj, str) else []
+
+
 def require(condition, reason):
     """Skips the test unless `condition`; fails instead where AXISBENCH_REQUIRE_SYSTEM_TESTS=1
     (CI, which installs every package, so there a missing component is a failure)."""

@@ -17,7 +17,8 @@ import pytest
 torch = pytest.importorskip("torch", reason="python3-torch is not installed")
 
 from axisbench import bc_model  # noqa: E402
-from conftest import BINARY, ROOT, SCRIPTS, demo_observation, policy_server  # noqa: E402
+from conftest import (BINARY, ROOT, SCRIPTS, demo_observation, json_strings,  # noqa: E402
+                      policy_server)
 
 PY = "/usr/bin/python3"
 TASK = ROOT / "tasks" / "pick_up_bowl.json"
@@ -517,15 +518,6 @@ def served_metadata(*server_args):
         return asyncio.run(connect(url))
 
 
-def strings(obj):
-    """Every string in a JSON-like value, keys included."""
-    if isinstance(obj, dict):
-        return [s for k, v in obj.items() for s in [str(k), *strings(v)]]
-    if isinstance(obj, (list, tuple)):
-        return [s for v in obj for s in strings(v)]
-    return [obj] if isinstance(obj, str) else []
-
-
 def test_served_metadata_names_the_checkpoint_without_this_machines_paths(trained, tmp_path):
     """The metadata travels into scorecards (policy_metadata.json): a checkpoint in the checkout
     is named relative to it, one in a study cache's stage by its kind and key, a file outside
@@ -553,5 +545,5 @@ def test_served_metadata_names_the_checkpoint_without_this_machines_paths(traine
     assert routed["routes"]["pick_up_bowl"]["checkpoint"] == relative
     assert routed["routes"]["open_drawer"]["checkpoint"] == "models/0123456789abcdef0123/model.pt"
     for meta in (plain, routed):
-        for s in strings(meta):
+        for s in json_strings(meta):
             assert not s.startswith("/") and str(tmp_path) not in s and str(ROOT) not in s, s

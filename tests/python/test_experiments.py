@@ -16,7 +16,7 @@ import pytest
 
 pytest.importorskip("torch", reason="python3-torch is not installed")
 
-from conftest import BINARY, ROOT  # noqa: E402
+from conftest import BINARY, ROOT, json_strings  # noqa: E402
 RUN = ROOT / "scripts" / "experiments" / "run.py"
 ALL_STUDIES = sorted((ROOT / "experiments").glob("*.json"))
 ONLY = [x for x in os.environ.get("AXISBENCH_STUDIES", "").split(",") if x]
@@ -103,15 +103,6 @@ def test_study_runs_quick_and_summarises_every_variant(study, quick_runs):
     stage_lines = [l for l in stdout.splitlines() if l.startswith("[")]
     assert len(stage_lines) == len(summary["stages"])
     assert all("ETA" in l for l, s in zip(stage_lines, summary["stages"]) if s["ran"])
-
-
-def json_strings(obj):
-    """Every string in a JSON value, keys included."""
-    if isinstance(obj, dict):
-        return [s for k, v in obj.items() for s in [k, *json_strings(v)]]
-    if isinstance(obj, list):
-        return [s for v in obj for s in json_strings(v)]
-    return [obj] if isinstance(obj, str) else []
 
 
 @pytest.mark.parametrize("study", STUDIES, ids=[s.stem for s in STUDIES])
