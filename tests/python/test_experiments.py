@@ -203,7 +203,8 @@ def test_a_suite_study_routes_each_task_to_its_own_checkpoint_and_scores_the_sui
         assert sorted(routes) == sorted(tasks)
         for t, meta in routes.items():
             key = model_key[f"train {t}-{v['name']} seed 0"]
-            assert meta["checkpoint"] == str(cache.resolve() / "models" / key / "model.pt")
+            assert meta["checkpoint"] == f"models/{key}/model.pt"  # by its key, not its path
+            assert (cache / meta["checkpoint"]).is_file()
             assert meta["cues"] == v["cues"]
         episode_tasks = {share.get(i.split("/")[1], i.split("/")[1]) for i in got}
         assert {t for t, s in e["serve"].items() if s.get("queries", 0) > 0} == episode_tasks
