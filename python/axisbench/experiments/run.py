@@ -39,19 +39,21 @@ import time
 
 from axisbench.experiments import study as study_mod
 from axisbench.experiments import summarize
-from axisbench.paths import ROOT
-from axisbench.serving import ReferenceServer, ServerError, log_tail
+from axisbench.paths import ROOT, STAGE_RECORD
+from axisbench.serve.launch import ReferenceServer, ServerError, log_tail
 
 PY = "/usr/bin/python3"
 HARNESS_SOURCES = ("CMakeLists.txt", "src", "include", "robots", "tasks/assets")
 PACKAGE = "python/axisbench/"
 TRAIN_SCRIPTS = tuple(PACKAGE + m for m in ("train_bc.py", "bc_model.py", "cue_format.py",
                                             "numerics.py"))
-SERVER_SCRIPTS = tuple(PACKAGE + m for m in ("serve_policy.py", "protocol.py", "bc_model.py",
+# The server: its package (every module, so a new one is counted) and the modules it uses.
+SERVER_PACKAGE = PACKAGE + "serve"
+SERVER_SCRIPTS = tuple(PACKAGE + m for m in ("protocol.py", "paths.py", "bc_model.py",
                                              "cue_format.py", "numerics.py"))
 # Only Diffusion Policy stages depend on dp_model.py: its edits leave BC caches alone.
 DP_SCRIPTS = (PACKAGE + "dp_model.py",)
-DONE = "done.json"
+DONE = STAGE_RECORD  # paths.portable names a stage's files by it
 
 
 class StageError(Exception):
@@ -112,7 +114,8 @@ class Runner:
         self.batch = batch
         self.harness = study_mod.tree_digest(HARNESS_SOURCES)
         self.train_digest = study_mod.key(*[study_mod.file_digest(p) for p in TRAIN_SCRIPTS])
-        self.server_digest = study_mod.key(*[study_mod.file_digest(p) for p in SERVER_SCRIPTS])
+        self.server_digest = study_mod.key(study_mod.tree_digest((SERVER_PACKAGE,), (".py",)),
+                                           *[study_mod.file_digest(p) for p in SERVER_SCRIPTS])
         self.dp_digest = study_mod.key(*[study_mod.file_digest(p) for p in DP_SCRIPTS])
         self.stages = []
         self.datasets, self.models, self.runs, self.suite_runs = {}, {}, {}, {}
@@ -245,7 +248,7 @@ class Runner:
             cmd += ["--cues", ",".join(r["cues"])]
         run_logged(cmd, stage.dir / "log.txt")
         run_logged([PY, ROOT / "scripts/inspect_demos.py", out], stage.dir / "log.txt")
-        return {"expert": summarize.demo_facts(stage.dir / "demo.json")}
+        return {"expert": summarize.read.demo_facts(stage.dir / "demo.json")}
 
     def train(self, stage):
         v = next(x for x in self.study["variants"] if x["name"] == stage.meta["variant"])
@@ -268,7 +271,8 @@ class Runner:
             cmd += ["--" + k.replace("_", "-"),
                     ",".join(map(str, val)) if isinstance(val, list) else val]
         run_logged(cmd, stage.dir / "log.txt")
-        return {"train": summarize.train_facts(json.loads(out.with_suffix(".json").read_text()))}
+        facts = json.loads(out.with_suffix(".json").read_text())
+        return {"train": summarize.read.train_facts(facts)}
 
     def evaluate(self, stage):
         m = stage.meta
@@ -294,7 +298,7 @@ class Runner:
                        (["--cues", ",".join(cues)] if cues else []), stage.dir / "log.txt")
         served = {} if m["seed"] is None else \
             {"model_file": self.model_path(m["variant"], m["seed"]).name}
-        return {"serve": summarize.serve_facts(json.loads(stats.read_text())), **served}
+        return {"serve": summarize.read.serve_facts(json.loads(stats.read_text())), **served}
 
     @staticmethod
     def serve(stage, server_args):
@@ -327,7 +331,7 @@ class Runner:
         run_logged([self.binary, "suite", "score", run_dir, "--label",
                     f"{m['label']} (seed {m['seed']})"], stage.dir / "log.txt")
         routed = json.loads(stats.read_text()).get("routes", {})
-        return {"serve": {t: summarize.serve_facts(r) for t, r in routed.items()}}
+        return {"serve": {t: summarize.read.serve_facts(r) for t, r in routed.items()}}
 
     # ---- execution ----
     def execute(self, dry_run=False):
