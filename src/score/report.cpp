@@ -11,6 +11,7 @@
 #include "axisbench/io/heatmap.hpp"
 #include "axisbench/rollout/records.hpp"
 #include "axisbench/rollout/sweep.hpp"
+#include "axisbench/score/funnel.hpp"
 #include "axisbench/score/report_page.hpp"
 
 namespace axisbench::score {
@@ -27,9 +28,10 @@ namespace {
 namespace fs = std::filesystem;
 using core::Json;
 
-// Successes of the error-free episodes, and the errors apart.
+// Successes of the error-free episodes, the errors apart, and the stage funnel.
 struct Tally {
   int n = 0, k = 0, errors = 0;
+  Funnel funnel;
   void Add(const Json& episode) {
     if (!episode["error"].is_null()) {
       ++errors;
@@ -37,10 +39,17 @@ struct Tally {
     }
     ++n;
     k += episode["success"].get<bool>();
+    funnel.Add(episode);
+  }
+  // The rate the heatmap of `stage` shows: success for -1, else the stage's unconditional rate.
+  double Rate(int stage) const {
+    if (n == 0) return 0.0;
+    return stage < 0 || funnel.empty() ? double(k) / n : double(funnel.reached(stage)) / n;
   }
   Json ToJson() const {
     Json j = RateJson(k, n);
     j["errors"] = errors;
+    if (!funnel.empty()) j["funnel"] = funnel.ToJson();
     return j;
   }
 };
@@ -198,8 +207,11 @@ std::vector<PageVideo> FailureVideos(const Merged& m, const fs::path& page_dir) 
   return out;
 }
 
+// The heatmap cells of one azimuth: each cell's success rate, or with `stage` >= 0 the rate at
+// which its episodes reached that stage.
 std::vector<io::HeatmapCell> Cells(const SweepSpec& sweep, const std::vector<Json>& episodes,
-                                   double azimuth, std::map<std::pair<int, int>, Tally>* tallies) {
+                                   double azimuth, std::map<std::pair<int, int>, Tally>* tallies,
+                                   int stage = -1) {
   std::map<std::pair<int, int>, Tally> t;
   for (const auto& e : episodes) {
     if (!e["error"].is_null() || e["azimuth_offset_deg"].get<double>() != azimuth) continue;
@@ -218,7 +230,7 @@ std::vector<io::HeatmapCell> Cells(const SweepSpec& sweep, const std::vector<Jso
       c.max = c.min + size;
       const Tally& tally = t[{ix, iy}];
       c.n = tally.n;
-      c.value = tally.n ? double(tally.k) / tally.n : 0.0;
+      c.value = tally.Rate(stage);
       cells.push_back(c);
     }
   }
@@ -282,7 +294,7 @@ Json WriteReport(const std::vector<fs::path>& dirs, const fs::path& out,
   }
   core::WriteJsonFile(out / "report.json", report);
   const std::string policy = config.value("policy", std::string("?"));
-  std::vector<PageImage> heatmaps;
+  std::vector<PageImage> heatmaps, stage_heatmaps;
   for (double a : sweep.azimuth_offsets_deg) {
     if (!sweep.grid) break;  // a heatmap needs a grid
     io::HeatmapSpec h;
@@ -298,8 +310,25 @@ Json WriteReport(const std::vector<fs::path>& dirs, const fs::path& out,
     heatmaps.push_back({"azimuth offset " + AzimuthName(a) + " deg",
                         out / ("heatmap_" + AzimuthName(a) + ".png")});
     io::WriteHeatmap(h, heatmaps.back().png);
+    // One map per stage before the last (the last is the task's success, the map above): where
+    // on the table the policy reached the bowl but did not grasp it, say.
+    const Json& funnel = t.contains("funnel") ? t["funnel"] : Json();
+    for (size_t k = 0; funnel.is_object() && k + 1 < funnel["stages"].size(); ++k) {
+      const Json& st = funnel["stages"][k];
+      const std::string name = st["name"].get<std::string>();
+      io::HeatmapSpec hs = h;
+      hs.cells = Cells(sweep, episodes, a, nullptr, static_cast<int>(k));
+      std::snprintf(title, sizeof title, "%s | %s | azimuth %s deg | stage %zu %s %.0f%%",
+                    task->name.c_str(), policy.c_str(), AzimuthName(a).c_str(), k + 1,
+                    name.c_str(), 100 * st["reached"]["success_rate"].get<double>());
+      hs.title = title;
+      stage_heatmaps.push_back({"azimuth offset " + AzimuthName(a) + " deg, stage " + name,
+                                out / ("heatmap_" + AzimuthName(a) + "_stage_" + name + ".png")});
+      io::WriteHeatmap(hs, stage_heatmaps.back().png);
+    }
   }
-  WriteReportPage(report, heatmaps, FailureVideos(merged, out), out / "report.html");
+  WriteReportPage(report, heatmaps, stage_heatmaps, FailureVideos(merged, out),
+                  out / "report.html");
   return report;
 }
 
@@ -372,6 +401,25 @@ void WriteComparison(const fs::path& a, const fs::path& b, const fs::path& out) 
                   AzimuthName(az).c_str(), sa.k, sa.n, 100 * ra, sb.k, sb.n, 100 * rb,
                   100 * (rb - ra));
     md << row;
+  }
+  // The funnels of both runs, stage by stage (when both carry the same stages).
+  const Funnel fa = FunnelOf(ea), fb = FunnelOf(eb);
+  if (!fa.empty() && fa.names() == fb.names()) {
+    md << "\n| stage | A reached | B reached | B - A | A given the stage before | B given the stage "
+          "before |\n| --- | --- | --- | --- | --- | --- |\n";
+    const auto pct = [](int k, int n) { return n ? 100.0 * k / n : 0.0; };
+    for (size_t k = 0; k < fa.names().size(); ++k) {
+      char row[400];
+      std::snprintf(row, sizeof row,
+                    "| %s | %d/%d (%.0f%%) | %d/%d (%.0f%%) | %+.0f pp | %d/%d | %d/%d |\n",
+                    fa.names()[k].c_str(), fa.reached(k), fa.episodes(),
+                    pct(fa.reached(k), fa.episodes()), fb.reached(k), fb.episodes(),
+                    pct(fb.reached(k), fb.episodes()),
+                    pct(fb.reached(k), fb.episodes()) - pct(fa.reached(k), fa.episodes()),
+                    fa.reached_after_previous(k), fa.previous(k), fb.reached_after_previous(k),
+                    fb.previous(k));
+      md << row;
+    }
   }
   const auto box = SweepRegionBox(task, sweep);
   const Json ra = BuildReport(ea, config, box), rb = BuildReport(eb, ReadConfig(b), box);

@@ -99,9 +99,74 @@ std::vector<std::pair<std::string, std::string>> Metadata(const Json& report) {
   return kv;
 }
 
+// A tally's funnel, or null.
+const Json& FunnelOf(const Json& tally) {
+  static const Json kNone;
+  return tally.is_object() && tally.contains("funnel") ? tally["funnel"] : kNone;
+}
+
+// One tally's funnel: per stage, its rate and its rate given the stage before.
+io::HtmlTable FunnelTable(const Json& funnel) {
+  io::HtmlTable t{{"stage", "reached [95% Wilson, %]", "given the stage before [95% Wilson, %]"}, {}};
+  for (size_t k = 0; k < funnel["stages"].size(); ++k) {
+    const Json& st = funnel["stages"][k];
+    t.rows.push_back({std::to_string(k + 1) + ". " + Text(st["name"]), Rate(st["reached"]),
+                      k == 0 ? "(first stage)" : Rate(st["given_previous"])});
+  }
+  return t;
+}
+
+// "k/n (p%)" of one stage's unconditional rate.
+std::string Short(const Json& rate) {
+  if (rate.value("episodes", 0) == 0) return "n/a";
+  return std::to_string(rate["successes"].get<int>()) + "/" +
+         std::to_string(rate["episodes"].get<int>()) + " (" + Pct(rate["success_rate"].get<double>()) +
+         ")";
+}
+
+// The stages section: the overall funnel (table and bars), then one row per split, azimuth and
+// perturbation level with each stage's rate.
+void FunnelSection(io::HtmlPage& page, const Json& report) {
+  const Json& overall = FunnelOf(report["overall"]);
+  if (overall.is_null()) return;
+  page.Heading("Where episodes are lost: stages");
+  page.Paragraph(
+      "Each stage is a condition of the world state (tasks/stages/), the last one the task's "
+      "success. An episode reaches a stage when its condition holds after the stage before it "
+      "was reached; a condition that held at reset is not credited. \"Given the stage before\" "
+      "is the rate among the episodes that reached the previous stage: where that rate drops, "
+      "the policy loses its episodes. Mean progress (furthest stage / number of stages): " +
+      Pct(overall["mean_progress"].get<double>()) + ".");
+  page.Table(FunnelTable(overall));
+  std::vector<io::HtmlBar> bars;
+  for (const auto& st : overall["stages"]) bars.push_back(Bar(Text(st["name"]), st["reached"]));
+  page.Bars("episodes reaching each stage (whiskers: 95% Wilson interval)", bars);
+  std::vector<std::string> header = {"episodes"};
+  for (const auto& st : overall["stages"]) header.push_back(Text(st["name"]));
+  io::HtmlTable by{header, {}};
+  const auto add = [&](const std::string& name, const Json& tally) {
+    const Json& f = FunnelOf(tally);
+    if (f.is_null()) return;
+    std::vector<std::string> row = {name};
+    for (const auto& st : f["stages"]) row.push_back(Short(st["reached"]));
+    by.rows.push_back(std::move(row));
+  };
+  add("in the training regions", report["in_distribution"]);
+  add("novel", report["novel"]);
+  if (report.contains("region_box") && !report["region_box"].is_null()) {
+    add("novel, between the regions", report["novel_interior"]);
+    add("novel, beyond the regions", report["novel_exterior"]);
+  }
+  for (const auto& name : Azimuths(report)) add("azimuth " + name + " deg", report["per_azimuth"][name]);
+  for (const auto& l : report["per_perturbation"]) add("level " + l["level"].dump(), l);
+  page.Heading("Per split, azimuth and level", 3);
+  page.Table(by);
+}
+
 }  // namespace
 
 void WriteReportPage(const Json& report, const std::vector<PageImage>& heatmaps,
+                     const std::vector<PageImage>& stage_heatmaps,
                      const std::vector<PageVideo>& videos, const std::filesystem::path& html) {
   const Json& c = report["config"];
   io::HtmlPage page("axisbench report: " + Text(c.value("task", Json("?"))) + " | " +
@@ -170,6 +235,8 @@ void WriteReportPage(const Json& report, const std::vector<PageImage>& heatmaps,
   page.Table(pt);
   page.Bars("success rate per perturbation level", pt_bars);
 
+  FunnelSection(page, report);
+
   page.Heading("Heatmaps");
   if (heatmaps.empty()) {
     page.Paragraph("None: the sweep has no position grid.");
@@ -178,6 +245,13 @@ void WriteReportPage(const Json& report, const std::vector<PageImage>& heatmaps,
                    "training spawn regions outlined, the robot base marked; grey: no episode.");
   }
   for (const auto& h : heatmaps) page.Image(h.png, h.caption);
+  if (!stage_heatmaps.empty()) {
+    page.Heading("Stage heatmaps", 3);
+    page.Paragraph("The rate at which each cell's episodes reached each stage before the last: "
+                   "beside the success map, where on the table the policy reaches but does not "
+                   "grasp, or grasps but does not place.");
+    for (const auto& h : stage_heatmaps) page.Image(h.png, h.caption);
+  }
 
   page.Heading("Failure videos");
   if (videos.empty()) {
@@ -252,6 +326,31 @@ void WriteComparisonPage(const ComparedRun& a, const ComparedRun& b,
   page.Heading("Side by side");
   page.Table(table);
   page.Bars("A and B per split (whiskers: 95% Wilson interval)", bars);
+  const Json &fa = FunnelOf(ra["overall"]), &fb = FunnelOf(rb["overall"]);
+  if (!fa.is_null() && !fb.is_null() && fa["stages"].size() == fb["stages"].size()) {
+    page.Heading("Stages side by side");
+    io::HtmlTable ft{{"stage", "A reached [95% Wilson, %]", "B reached [95% Wilson, %]", "B - A",
+                      "A given the stage before", "B given the stage before"},
+                     {}};
+    std::vector<io::HtmlBar> fbars;
+    for (size_t k = 0; k < fa["stages"].size(); ++k) {
+      const Json &sa = fa["stages"][k], &sb = fb["stages"][k];
+      const Json &a_rate = sa["reached"], &b_rate = sb["reached"];
+      const bool both = a_rate.value("episodes", 0) > 0 && b_rate.value("episodes", 0) > 0;
+      ft.rows.push_back({std::to_string(k + 1) + ". " + Text(sa["name"]), Rate(a_rate), Rate(b_rate),
+                         both ? Format("%+.1f pp", 100 * (b_rate["success_rate"].get<double>() -
+                                                          a_rate["success_rate"].get<double>()))
+                              : "n/a",
+                         k == 0 ? "-" : Short(sa["given_previous"]),
+                         k == 0 ? "-" : Short(sb["given_previous"])});
+      fbars.push_back(Bar("A " + Text(sa["name"]), a_rate));
+      fbars.back().colour = kColourA;
+      fbars.push_back(Bar("B " + Text(sb["name"]), b_rate));
+      fbars.back().colour = kColourB;
+    }
+    page.Table(ft);
+    page.Bars("A and B per stage (whiskers: 95% Wilson interval)", fbars);
+  }
   page.Heading("Difference heatmaps");
   page.Paragraph(difference_heatmaps.empty()
                      ? "None: the sweep has no position grid."

@@ -10,6 +10,7 @@
 
 #include "axisbench/core/error.hpp"
 #include "axisbench/rollout/records.hpp"
+#include "axisbench/score/funnel.hpp"
 #include "axisbench/score/report.hpp"
 
 namespace axisbench::score {
@@ -251,6 +252,10 @@ Json BuildScorecard(const Json& suite_run, const std::vector<Json>& episodes,
 
   std::map<std::string, Tally> axis_tally;
   std::map<std::string, std::map<std::string, Tally>> task_tally;
+  // Stages (records without them, from before stages existed, leave these empty).
+  std::map<std::string, std::map<std::string, Funnel>> task_funnel;
+  std::map<std::string, std::pair<double, int>> axis_progress;  // sum, episodes
+  Json stage_outcomes = Json::object();
   Json outcomes = Json::object();
   std::map<std::string, std::vector<std::string>> ids;
   for (const auto& [id, i] : chosen) {
@@ -270,6 +275,17 @@ Json BuildScorecard(const Json& suite_run, const std::vector<Json>& episodes,
     }
     outcomes[id] = success;
     ids[axis].push_back(id);  // in id order: `chosen` is sorted
+    if (e.contains("stages")) {
+      task_funnel[axis][task].Add(e);  // error-free records only
+      Json reached = Json::array();
+      for (const auto& st : e["stages"]) reached.push_back(!error && !st["first_step"].is_null());
+      stage_outcomes[id] = {{"task", task}, {"reached", reached}};
+      // An error reaches nothing, as it succeeds in nothing.
+      auto& [sum, n] = axis_progress[axis];
+      sum += error ? 0.0
+                   : (e.value("furthest_stage_index", -1) + 1.0) / static_cast<double>(e["stages"].size());
+      ++n;
+    }
   }
   const int done = static_cast<int>(chosen.size());
   const bool complete = done == total;
@@ -281,9 +297,14 @@ Json BuildScorecard(const Json& suite_run, const std::vector<Json>& episodes,
     for (const auto& [task, m] : tasks) {
       axis_expected += m;
       task_json[task] = ScoreJson(task_tally[axis][task], m, "task");
+      const Funnel& f = task_funnel[axis][task];
+      if (!f.empty()) task_json[task]["funnel"] = f.ToJson();
     }
     Json a = ScoreJson(axis_tally[axis], axis_expected, "axis");
     a["tasks"] = task_json;
+    if (const auto it = axis_progress.find(axis); it != axis_progress.end()) {
+      a["mean_progress"] = it->second.first / it->second.second;
+    }
     axes[axis] = a;
   }
   const bool has_nominal = expected.count(kNominal) > 0;
@@ -330,6 +351,17 @@ Json BuildScorecard(const Json& suite_run, const std::vector<Json>& episodes,
     headline_rate = headline_rate.get<double>() + double(t.k) / t.n / headline_axes.size();
   }
 
+  // Progress, as the headline: the mean over the headline's axes of each axis's mean progress.
+  Json progress = headline_axes.empty() ? Json(nullptr) : Json(0.0);
+  for (const auto& axis : headline_axes) {
+    const auto it = axis_progress.find(axis);
+    if (it == axis_progress.end()) {
+      progress = nullptr;
+      break;
+    }
+    progress = progress.get<double>() + it->second.first / it->second.second / headline_axes.size();
+  }
+
   std::vector<std::string> not_ranked;
   if (!complete) {
     not_ranked.push_back("incomplete: " + std::to_string(done) + " of " + std::to_string(total) +
@@ -372,7 +404,9 @@ Json BuildScorecard(const Json& suite_run, const std::vector<Json>& episodes,
                     {"axes", headline_axes}, {"rate", headline_rate}}},
       {"axes", axes},
       {"nominal", has_nominal ? ScoreJson(axis_tally[kNominal]) : Json(nullptr)},
+      {"progress", progress},
       {"outcomes", outcomes},
+      {"stage_outcomes", stage_outcomes},
       {"episode_ids", ids_json},
   };
 }
@@ -489,6 +523,40 @@ Json CompareScorecards(const Json& a, const Json& b) {
   if (!headline["a"].is_null()) {
     headline["difference"] = headline["b"].get<double>() - headline["a"].get<double>();
   }
+  // Per task and stage, paired on the ids both cards recorded stages for.
+  Json stages = Json::object();
+  const Json& a_st = a.value("stage_outcomes", Json::object());
+  const Json& b_st = b.value("stage_outcomes", Json::object());
+  std::map<std::string, std::vector<Paired>> per_stage;
+  std::map<std::string, std::vector<std::string>> stage_names;
+  for (const auto& [id, sa] : a_st.items()) {
+    if (!b_st.contains(id)) continue;
+    const Json& sb = b_st[id];
+    const std::string task = sa["task"].get<std::string>();
+    if (sb["task"] != sa["task"] || sb["reached"].size() != sa["reached"].size()) continue;
+    auto& pairs = per_stage[task];
+    pairs.resize(sa["reached"].size());
+    for (size_t k = 0; k < pairs.size(); ++k) {
+      pairs[k].Add(sa["reached"][k].get<bool>(), sb["reached"][k].get<bool>());
+    }
+  }
+  for (const auto& [task, pairs] : per_stage) {
+    // The stage names, from A's card (its per-task funnel of any axis).
+    std::vector<std::string> names;
+    for (const auto& [axis, aj] : a["axes"].items()) {
+      if (!names.empty() || !aj["tasks"].contains(task) || !aj["tasks"][task].contains("funnel")) {
+        continue;
+      }
+      for (const auto& st : aj["tasks"][task]["funnel"]["stages"]) names.push_back(st["name"]);
+    }
+    Json list = Json::array();
+    for (size_t k = 0; k < pairs.size(); ++k) {
+      Json j = pairs[k].ToJson();
+      j["stage"] = k < names.size() ? Json(names[k]) : Json(static_cast<int>(k));
+      list.push_back(std::move(j));
+    }
+    stages[task] = std::move(list);
+  }
   auto side = [](const Json& card) {
     return Json{{"label", card["label"]}, {"ranked", card["ranked"]},
                 {"not_ranked_because", card.value("not_ranked_because", Json::array())}};
@@ -511,6 +579,7 @@ Json CompareScorecards(const Json& a, const Json& b) {
       {"axes", axes},
       {"axis_order", ScorecardAxes(a)},
       {"headline", headline},
+      {"stages", stages},
   };
 }
 

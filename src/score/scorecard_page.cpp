@@ -3,6 +3,7 @@
 // recomputes a rate or an interval.
 #include <algorithm>
 #include <cstdio>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
@@ -156,6 +157,49 @@ void WriteScorecardPage(const Json& card, const std::filesystem::path& html) {
     page.Table(table);
   }
 
+  // The stage funnels, per task and axis (the cards of runs made before stages have none).
+  bool has_stages = false;
+  for (const auto& axis : axes) {
+    for (const auto& [task, t] : card["axes"][axis]["tasks"].items()) has_stages = has_stages || t.contains("funnel");
+  }
+  if (has_stages) {
+    page.Heading("Where episodes are lost: stages");
+    page.Paragraph("Per task, the episodes of each axis that reached each stage (the last is the "
+                   "task's success), k/n over error-free episodes, and in brackets the rate given "
+                   "the stage before. Stages are conditions of the world state "
+                   "(tasks/stages/); a condition that held at reset is not credited.");
+    std::map<std::string, std::vector<std::string>> task_axes;
+    for (const auto& axis : axes) {
+      for (const auto& [task, t] : card["axes"][axis]["tasks"].items()) {
+        if (t.contains("funnel")) task_axes[task].push_back(axis);
+      }
+    }
+    for (const auto& [task, task_axis_list] : task_axes) {
+      const Json& first = card["axes"][task_axis_list.front()]["tasks"][task]["funnel"];
+      std::vector<std::string> header = {"axis"};
+      for (const auto& st : first["stages"]) header.push_back(Text(st["name"]));
+      header.push_back("mean progress");
+      io::HtmlTable table{header, {}};
+      for (const auto& axis : task_axis_list) {
+        const Json& f = card["axes"][axis]["tasks"][task]["funnel"];
+        std::vector<std::string> row = {axis};
+        for (size_t k = 0; k < f["stages"].size(); ++k) {
+          const Json& st = f["stages"][k];
+          std::string cell = std::to_string(st["reached"]["successes"].get<int>()) + "/" +
+                             std::to_string(st["reached"]["episodes"].get<int>());
+          if (k > 0 && st["given_previous"]["episodes"].get<int>() > 0) {
+            cell += " (" + Pct(st["given_previous"]["success_rate"].get<double>()) + ")";
+          }
+          row.push_back(cell);
+        }
+        row.push_back(Pct(f["mean_progress"].get<double>()));
+        table.rows.push_back(std::move(row));
+      }
+      page.Heading(task, 3);
+      page.Table(table);
+    }
+  }
+
   if (!card["nominal"].is_null()) {
     page.Heading("Drop from nominal");
     page.Paragraph("Nominal rate on the axis's own tasks minus the axis's rate, with the 95% "
@@ -220,6 +264,23 @@ std::string ComparisonMarkdown(const Json& c) {
   const Json& h = c["headline"];
   md += "\nHeadline over the paired episodes (no interval): A " + Signed(h["a"], "%.1f") + ", B " +
         Signed(h["b"], "%.1f") + ", B - A " + Signed(h["difference"], "%+.1f") + ".\n";
+  if (c.contains("stages") && !c["stages"].empty()) {
+    md += "\n## Per stage\n\nEach task's stages, paired on the same episode ids over every axis "
+          "(reached or not; errors reach nothing), with the same interval and test.\n\n";
+    const std::vector<std::string> sh = {"task", "stage", "paired", "A", "B", "B - A", "95% interval",
+                                         "A only", "B only", "McNemar p"};
+    md += MdRow(sh) + MdSeparator(sh.size());
+    for (const auto& [task, list] : c["stages"].items()) {
+      for (const auto& t : list) {
+        char p[32];
+        std::snprintf(p, sizeof p, "%.4g", t["mcnemar_p"].get<double>());
+        md += MdRow({task, Text(t["stage"]), std::to_string(t["n"].get<int>()),
+                     Signed(t["a_rate"], "%.1f"), Signed(t["b_rate"], "%.1f"),
+                     Signed(t["difference"], "%+.1f"), Interval(t["tango95"], "%+.1f"),
+                     std::to_string(t["a_only"].get<int>()), std::to_string(t["b_only"].get<int>()), p});
+      }
+    }
+  }
   return md;
 }
 
@@ -230,11 +291,13 @@ std::string LeaderboardMarkdown(const std::vector<Json>& cards) {
   std::string md = "# " + first["suite"]["name"].get<std::string>() + " leaderboard\n\n";
   md += "Suite sha256 `" + first["suite"]["sha256"].get<std::string>() + "`. Headline: " +
         first["headline"]["description"].get<std::string>() +
-        ". Each axis: success rate with its 95% Wilson interval. Ranked rows (complete, "
-        "official runs) come first, by headline; the others follow, marked with the reason.\n\n";
+        ". Each axis: success rate with its 95% Wilson interval. Progress: how far through its "
+        "task's stages an episode got (furthest stage / number of stages), averaged as the "
+        "headline averages (n/a for a card without stages). Ranked rows (complete, official "
+        "runs) come first, by headline; the others follow, marked with the reason.\n\n";
   std::vector<std::string> header = {"rank", "policy"};
   header.insert(header.end(), axes.begin(), axes.end());
-  header.insert(header.end(), {"headline", "episodes", "status"});
+  header.insert(header.end(), {"headline", "progress", "episodes", "status"});
   md += MdRow(header) + MdSeparator(header.size());
   int rank = 0;
   for (const Json* c : order) {
@@ -244,6 +307,8 @@ std::string LeaderboardMarkdown(const std::vector<Json>& cards) {
       row.push_back((*c)["axes"].contains(axis) ? RateCell((*c)["axes"][axis]) : "n/a");
     }
     row.push_back(HeadlineText(*c));
+    const Json& progress = c->value("progress", Json(nullptr));
+    row.push_back(progress.is_null() ? "n/a" : Pct(progress.get<double>()));
     row.push_back(std::to_string((*c)["episodes"]["done"].get<int>()) + "/" +
                   std::to_string((*c)["episodes"]["total"].get<int>()));
     row.push_back(ranked ? "ranked" : "not ranked: " + Join((*c)["not_ranked_because"], "; "));

@@ -22,10 +22,13 @@ struct PageVideo {
 
 // report.html of `report` (BuildReport's JSON with expected_episodes): the headline success
 // rate with its 95% Wilson interval, the task, sweep and policy, in-distribution vs novel, per
-// azimuth and per perturbation level (tables and bar charts), `heatmaps`, the failure
-// `videos`, timings and policy latency percentiles, error examples. Throws Error if a heatmap
-// cannot be read or the page cannot be written.
+// azimuth and per perturbation level (tables and bar charts), the stage funnel (each stage's
+// rate and its rate given the stage before, per split and azimuth, with intervals), the success
+// `heatmaps` and the `stage_heatmaps`, the failure `videos`, timings and policy latency
+// percentiles, error examples. Throws Error if a heatmap cannot be read or the page cannot be
+// written.
 void WriteReportPage(const core::Json& report, const std::vector<PageImage>& heatmaps,
+                     const std::vector<PageImage>& stage_heatmaps,
                      const std::vector<PageVideo>& videos, const std::filesystem::path& html);
 
 struct ComparedRun {
