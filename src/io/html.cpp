@@ -1,6 +1,8 @@
 #include "axisbench/io/html.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
@@ -184,7 +186,17 @@ HtmlPage::HtmlPage(std::string title) : title_(std::move(title)) {}
 
 void HtmlPage::Heading(std::string_view text, int level) {
   const std::string tag = "h" + std::to_string(std::clamp(level, 1, 3));
-  body_ += "<" + tag + ">" + EscapeHtml(text) + "</" + tag + ">\n";
+  // An anchor from the text: lower-case letters and digits, other runs as one '-'.
+  std::string id;
+  for (const char c : text) {
+    if (std::isalnum(static_cast<unsigned char>(c))) {
+      id += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    } else if (!id.empty() && id.back() != '-') {
+      id += '-';
+    }
+  }
+  while (!id.empty() && id.back() == '-') id.pop_back();
+  body_ += "<" + tag + " id=\"" + id + "\">" + EscapeHtml(text) + "</" + tag + ">\n";
 }
 
 void HtmlPage::Paragraph(std::string_view text) { body_ += "<p>" + EscapeHtml(text) + "</p>\n"; }
@@ -221,7 +233,19 @@ void HtmlPage::Table(const HtmlTable& table) {
 }
 
 void HtmlPage::Bars(std::string_view caption, const std::vector<HtmlBar>& bars) {
-  constexpr int kLabel = 190, kPlot = 520, kNote = 210, kRow = 26, kBar = 16, kAxis = 22;
+  constexpr int kMinLabel = 190, kPlot = 520, kNote = 210, kRow = 26, kBar = 16, kAxis = 22;
+  // The label column fits the longest label: 12 px system-ui averages under 7 px a character
+  // (capitals up to about 8), so 7.5 px a character and a margin leave room for any of them.
+  constexpr double kCharWidth = 7.5;  // px
+  constexpr int kLabelMargin = 16;    // px
+  size_t longest = 0;
+  for (const auto& b : bars) {
+    size_t chars = 0;  // code points, not bytes
+    for (const unsigned char c : b.label) chars += (c & 0xC0) != 0x80;
+    longest = std::max(longest, chars);
+  }
+  const int kLabel =
+      std::max(kMinLabel, kLabelMargin + static_cast<int>(std::ceil(kCharWidth * longest)));
   const int width = kLabel + kPlot + kNote, height = kAxis + kRow * static_cast<int>(bars.size());
   auto x = [&](double v) { return Number(kLabel + kPlot * std::clamp(v, 0.0, 1.0)); };
   std::string svg = "<figure><svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" +

@@ -197,6 +197,21 @@ void WriteScorecardPage(const Json& card, const std::filesystem::path& html) {
       }
       page.Heading(task, 3);
       page.Table(table);
+      // The first axis's stages as bars (nominal, where the task has nominal episodes).
+      std::vector<io::HtmlBar> bars;
+      for (const auto& st : first["stages"]) {
+        io::HtmlBar bar;
+        const Json& r = st["reached"];
+        bar.label = Text(st["name"]);
+        bar.empty = r["episodes"].get<int>() == 0;
+        bar.value = r["success_rate"].get<double>();
+        bar.lo = r["wilson95"][0].get<double>();
+        bar.hi = r["wilson95"][1].get<double>();
+        bar.note = std::to_string(r["successes"].get<int>()) + "/" + std::to_string(r["episodes"].get<int>());
+        bars.push_back(bar);
+      }
+      page.Bars(task + ", " + task_axis_list.front() + ": episodes reaching each stage (95% Wilson)",
+                bars);
     }
   }
 

@@ -33,6 +33,13 @@ MIN_INK_FRACTION = 0.05   # of the screenshot's pixels that are not the white pa
 MIN_COLOURS = 64          # distinct colours in the screenshot (text only would give few)
 BUDGET_MS = 10000         # virtual time for the page to load its images and videos
 BROWSER_TIMEOUT_S = 180
+BAR_BGR = (74, 140, 76)   # io::HtmlBar's default colour #4c8c4a, as OpenCV reads it
+BAR_TOLERANCE = 12        # per channel, for antialiasing at the bar's edges
+FULL_PAGE_HEIGHT = 9000   # px: a window tall enough for a whole report page
+MIN_BAR_ROW_PIXELS = 3    # bar-coloured pixels in a row that cuts through a bar
+MAX_CHART_GAP = 60        # px between bars of one chart (26 px rows) versus between charts
+MIN_BAR_HEIGHT = 10       # px: a bar is 16 px tall
+MAX_TEMPLATE_DIFF = 0.02  # normalised squared difference: the PNG drawn as is
 
 
 def chromium(*args):
@@ -101,6 +108,11 @@ def runs(tmp_path_factory):
     return tmp
 
 
+def heading(html, text, level=2):
+    """Whether `html` has the heading (io::HtmlPage gives each an id)."""
+    return re.search(rf'<h{level}( id="[a-z0-9-]*")?>{re.escape(text)}</h{level}>', html) is not None
+
+
 def png_size(path):
     h, w = cv2.imread(str(path)).shape[:2]
     return f"{w}x{h}"
@@ -109,29 +121,89 @@ def png_size(path):
 def test_report_page_shows_every_heatmap_and_failure_video(runs):
     page = runs / "zero" / "report.html"
     images = check_page(page, runs, expect_videos=EPISODES)  # the zero policy fails every one
-    # One image per azimuth: the heatmaps, each at the size of its PNG.
-    assert images == [png_size(runs / "zero" / f"heatmap_{a}.png") for a in ("+0", "+30")]
+    # One image per azimuth: the heatmaps, then each azimuth's map of the stage before success
+    # (pick_up_bowl: reach, then contact), each at the size of its PNG.
+    assert images == [png_size(runs / "zero" / f"heatmap_{a}.png") for a in ("+0", "+30")] + [
+        png_size(runs / "zero" / f"heatmap_{a}_stage_reach.png") for a in ("+0", "+30")]
     html = page.read_text()
     report = json.loads((runs / "zero" / "report.json").read_text())
     lo, hi = report["overall"]["wilson95"]
     assert f"0/{EPISODES} episodes; 95% Wilson interval [{100 * lo:.1f}%, {100 * hi:.1f}%]" in html
-    for heading in ("In the training regions vs novel positions", "Per camera azimuth",
+    for name in ("In the training regions vs novel positions", "Per camera azimuth",
                     "Per calibration perturbation level", "Heatmaps", "Failure videos",
-                    "Timings and policy latency"):
-        assert f"<h2>{heading}</h2>" in html
-    assert html.count("<svg ") == 3  # split, azimuth and perturbation bar charts
+                    "Timings and policy latency", "Where episodes are lost: stages"):
+        assert heading(html, name), name
+    assert html.count("<svg ") == 4  # split, azimuth, perturbation and stage bar charts
     assert "policy latency p99 (ms" in html
     assert "rotation 3 deg" in html
     # The server's metadata frame, as the server sent it.
     meta = json.loads((runs / "zero" / "policy_metadata.json").read_text())
     assert meta["policy"] == "zero" and meta["action_dim"] == 7
-    assert "<h3>Policy server metadata</h3>" in html
+    assert heading(html, "Policy server metadata", 3)
     assert "<dt>server</dt><dd>axisbench scripts/serve_policy.py</dd>" in html
+
+
+def full_page(page, tmp, height=FULL_PAGE_HEIGHT):
+    """A screenshot of the whole of `page` (a window `height` px tall), as BGR."""
+    shot = tmp / f"{page.parent.name}_{page.stem}_full.png"
+    with tempfile.TemporaryDirectory(prefix="axisbench-chromium-") as profile:
+        proc = subprocess.run(
+            [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
+             "--hide-scrollbars", f"--user-data-dir={profile}", f"--window-size={WINDOW[0]},{height}",
+             f"--virtual-time-budget={BUDGET_MS}", f"--screenshot={shot}", page.as_uri()],
+            capture_output=True, text=True, timeout=BROWSER_TIMEOUT_S)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return cv2.imread(str(shot))
+
+
+def bar_charts(img):
+    """The bar charts in a screenshot, top to bottom: runs of rows holding bar-coloured pixels
+    (gaps of more than a chart's row spacing split them) with at least one bar's height of
+    consecutive such rows (a banner's 1 px border in the same green is no chart)."""
+    bar = np.all(np.abs(img.astype(int) - BAR_BGR) <= BAR_TOLERANCE, axis=2)
+    rows = np.where(bar.sum(axis=1) >= MIN_BAR_ROW_PIXELS)[0]
+    charts, start, run, tallest = [], None, 0, 0
+    for i, r in enumerate(rows):
+        if start is None:
+            start, run, tallest = r, 0, 0
+        run = run + 1 if i > 0 and rows[i - 1] == r - 1 else 1
+        tallest = max(tallest, run)
+        if i + 1 == len(rows) or rows[i + 1] - r > MAX_CHART_GAP:
+            if tallest >= MIN_BAR_HEIGHT:
+                charts.append((start, r))
+            start = None
+    return charts
+
+
+def shown_at_natural_size(img, png):
+    """Where `png` appears, pixel for pixel, in the screenshot `img` (None if nowhere)."""
+    template = cv2.imread(str(png))
+    score = cv2.matchTemplate(img, template, cv2.TM_SQDIFF_NORMED)
+    lo, _, at, _ = cv2.minMaxLoc(score)
+    return at if lo <= MAX_TEMPLATE_DIFF else None
 
 
 def test_oracle_page_and_comparison_page_load_in_the_browser(runs):
     images = check_page(runs / "oracle" / "report.html", runs)
-    assert len(images) == 2
+    assert len(images) == 4  # two success heatmaps, two reach heatmaps
+    # The stage funnel and the stage heatmaps, by the pixels of their sections: the funnel's
+    # table and bars (the oracle reaches the bowl in most episodes), then a reach heatmap.
+    report = json.loads((runs / "oracle" / "report.json").read_text())
+    funnel = report["overall"]["funnel"]
+    assert [s["name"] for s in funnel["stages"]] == ["reach", "contact"]
+    assert funnel["stages"][0]["reached"]["successes"] >= funnel["stages"][1]["reached"]["successes"]
+    html = (runs / "oracle" / "report.html").read_text()
+    reached = funnel["stages"][0]["reached"]
+    assert f"{reached['successes']}/{reached['episodes']} = " in html
+    img = full_page(runs / "oracle" / "report.html", runs)
+    charts = bar_charts(img)
+    # Splits, azimuths, perturbation levels, then the stages: the fourth chart holds one bar
+    # per stage, drawn (a bar of zero length draws nothing: the oracle reaches the bowl).
+    assert len(charts) == 4, charts
+    success_map = shown_at_natural_size(img, runs / "oracle" / "heatmap_+0.png")
+    reach_map = shown_at_natural_size(img, runs / "oracle" / "heatmap_+0_stage_reach.png")
+    assert success_map is not None and reach_map is not None, "heatmaps not drawn"
+    assert charts[3][1] < success_map[1] < reach_map[1], (charts, success_map, reach_map)
     page = runs / "compare" / "compare.html"
     images = check_page(page, runs)
     assert images == [png_size(runs / "compare" / f"compare_{a}.png") for a in ("+0", "+30")]
@@ -154,4 +226,4 @@ def test_study_summary_page_shows_every_figure(tmp_path):
     assert figures == json.loads((summary.parent / "summary.json").read_text())["figures"]
     images = check_page(page, tmp_path)
     assert images == [png_size(summary.parent / f) for f in figures]
-    assert "<h2>Cost</h2>" in page.read_text() and "<h2>Figures</h2>" in page.read_text()
+    assert heading(page.read_text(), "Cost") and heading(page.read_text(), "Figures")

@@ -236,3 +236,61 @@ def test_compare_writes_to_the_current_directory_by_default(runs, tmp_path):
     tmp, _ = runs
     ok("suite", "compare", tmp / "a", tmp / "b", cwd=tmp_path)
     assert (tmp_path / "compare.json").exists() and (tmp_path / "compare.md").exists()
+
+
+LONG_LABEL = "BC + AxisGuide (RGB + cue) (seed 0), recipe 1"
+
+
+def staged(record, reached):
+    """`record` with stages reach/grasp/success, the first `reached` of them reached."""
+    names = ["reach", "grasp", "success"]
+    record["stages"] = [{"name": n, "first_step": 3 * k if k < reached else None,
+                         "at_reset": False, "at_end": k < reached} for k, n in enumerate(names)]
+    record["furthest_stage"] = names[reached - 1] if reached else None
+    record["furthest_stage_index"] = reached - 1
+    return record
+
+
+def test_leaderboard_labels_get_the_room_they_need_and_cards_show_their_funnel(runs, tmp_path):
+    """A long policy name is drawn whole in the leaderboard's chart: in the screenshot its
+    label's ink starts right of the chart's left edge (the bar's x minus the label column the
+    markup gives). A card with stages shows its funnel section (pixels of its table)."""
+    tmp, _ = runs
+    long = make_run(tmp_path / "long", LONG_LABEL, policy_b)
+    lines = [json.loads(l) for l in (long / "episodes.jsonl").read_text().splitlines()]
+    lines = [staged(r, 3 if r["success"] else (2 if i % 2 else 1)) for i, r in enumerate(lines)]
+    (long / "episodes.jsonl").write_text("".join(json.dumps(r) + "\n" for r in lines))
+    ok("suite", "score", long)
+    card = json.loads((long / "scorecard.json").read_text())
+    funnel = card["axes"]["nominal"]["tasks"]["open_drawer"]["funnel"]
+    assert [s["name"] for s in funnel["stages"]] == ["reach", "grasp", "success"]
+    assert funnel["stages"][0]["reached"]["successes"] == 8  # every episode reached something
+    assert funnel["stages"][2]["reached"]["successes"] == 8  # policy B: all nominal succeed
+    ok("leaderboard", long, tmp / "a", "--out", tmp_path / "board")
+    require(pathlib.Path(CHROMIUM).exists(), f"{CHROMIUM} not found")
+    import cv2
+    import numpy as np
+    from test_report_html import bar_charts, full_page
+    # The card's charts, by their pixels: the axes, then one stage chart per task with stages.
+    assert len(bar_charts(full_page(long / "scorecard.html", tmp_path))) == 1 + 2
+
+    page = tmp_path / "board" / "leaderboard.html"
+    html = page.read_text()
+    rect = re.search(r'<rect x="(\d+)" y="\d+" width="[\d.]+" height="\d+" fill="(#[0-9a-f]{6})"', html)
+    label_px, fill = int(rect.group(1)), rect.group(2)
+    bgr = np.array([int(fill[5:7], 16), int(fill[3:5], 16), int(fill[1:3], 16)])
+    shot = tmp_path / "board.png"
+    chromium(f"--screenshot={shot}", page.as_uri())
+    img = cv2.imread(str(shot)).astype(int)
+    bar = np.all(np.abs(img - bgr) <= 12, axis=2)
+    rows = np.where(bar.sum(axis=1) > 20)[0]
+    assert rows.size, "no bar in the screenshot"
+    x_bar = int(np.where(bar[rows[0]])[0].min())
+    left_edge = x_bar - label_px  # the chart's left edge, in screenshot pixels (1 px = 1 CSS px)
+    assert left_edge >= 0, (x_bar, label_px)
+    band = img[rows.min():rows.max() + 1, :x_bar]
+    ink_cols = np.where((band.max(axis=2) < 120).any(axis=0))[0]  # dark text pixels
+    assert ink_cols.size, "no label text left of the bars"
+    assert ink_cols.min() > left_edge + 2, (
+        f"a label touches the chart's left edge (ink from x={ink_cols.min()}, edge {left_edge}): "
+        "cut off")
