@@ -100,3 +100,34 @@ def test_a_worker_that_gives_up_ends_with_its_reason_after_the_progress_line(tmp
     assert err[-2].startswith("eval: 6/16 done"), err  # the final progress line, before it
     assert not any("worker" in line for line in err[:-1]), err
     assert len((out / "episodes.jsonl").read_text().splitlines()) == 6
+
+
+@pytest.mark.parametrize("stages,needles", [
+    ([{"name": "reach", "predicate": {"type": "near", "object": "bowl"}},
+      {"name": "contact", "predicate": "success"}], ['"reach"', 'unknown success type "near"']),
+    ([{"name": "reach", "predicate": {"type": "tcp_near", "object": "cup", "radius": 0.1}},
+      {"name": "contact", "predicate": "success"}], ['"reach"', "no object named 'cup'"]),
+    ([{"name": "grasp", "predicate": {"type": "grasped", "articulated": "cabinet"}},
+      {"name": "contact", "predicate": "success"}], ['"grasp"', "no articulated object named 'cabinet'"]),
+    ([], ["the stage list is empty"]),
+    ([{"name": "reach", "predicate": {"type": "tcp_near", "object": "bowl", "radius": 0.1}}],
+     ['"reach"', "the last stage must be the task's success"]),
+])
+def test_a_bad_stage_file_exits_2_naming_the_file_and_the_stage(tmp_path, stages, needles):
+    """The task's stage file (tasks/stages/<task>.json beside the task file) is read before the
+    server is asked or anything is written: one line naming the file and the stage, exit 2."""
+    import json
+    task = tmp_path / "tasks" / "pick_up_bowl.json"
+    (tmp_path / "tasks" / "stages").mkdir(parents=True)
+    task.write_text(pathlib.Path(TASK).read_text())
+    bad = tmp_path / "tasks" / "stages" / "pick_up_bowl.json"
+    bad.write_text(json.dumps({"stages": stages}))
+    out = tmp_path / "run"
+    p = subprocess.run([BINARY, "eval", "--task", str(task), "--sweep", SWEEP, "--policy",
+                        f"ws://127.0.0.1:{free_port()}", "--out", str(out)],
+                       capture_output=True, text=True, timeout=RUN_TIMEOUT_S,
+                       env={**os.environ, "AXISBENCH_ROOT": str(ROOT)})
+    err = p.stderr.splitlines()
+    assert p.returncode == 2 and len(err) == 1, p.stderr
+    assert str(bad) in err[0] and all(n in err[0] for n in needles), err[0]
+    assert not out.exists()
