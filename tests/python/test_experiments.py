@@ -92,6 +92,12 @@ def test_study_runs_quick_and_summarises_every_variant(study, quick_runs):
             split_n = (entry["pooled"]["splits"]["in_distribution"]["episodes"] +
                        entry["pooled"]["splits"]["novel"]["episodes"])
             assert split_n == pooled["episodes"]
+            # Every task has stages (tasks/stages/): the pooled funnel counts the same episodes,
+            # its last stage is the success count, and the summary has the stage table.
+            funnel = entry["pooled"]["funnels"]["overall"]
+            assert funnel["episodes"] == pooled["episodes"]
+            assert funnel["stages"][-1]["reached"]["successes"] == pooled["successes"]
+        assert "Task stages (pooled over seeds" in md
     for fig in summary["figures"]:
         assert (out / fig).stat().st_size > 0, fig
     # every stage names the commit that produced it (this checkout's, possibly modified)

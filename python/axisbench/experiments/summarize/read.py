@@ -31,12 +31,17 @@ def tally(t):
 def breakdown(report):
     """What a summary keeps of a report.json (report.cpp's BuildReport): its counts per split,
     per azimuth (its keys, "+30", in angle order) and per perturbation level ("0", "1", ...)."""
-    return {
+    out = {
         "splits": {s: tally(report[s]) for s in SPLITS},
         "azimuths": {k: tally(report["per_azimuth"][k])
                      for k in sorted(report["per_azimuth"], key=float)},
         "perturbations": {str(p["level"]): tally(p) for p in report["per_perturbation"]},
     }
+    # The stage funnel of each split (score::Funnel's JSON), where the episodes recorded stages.
+    funnels = {s: report[s]["funnel"] for s in SPLITS if "funnel" in report[s]}
+    if funnels:
+        out["funnels"] = funnels
+    return out
 
 
 def variant_entry(label, per_seed, pooled, seeds):

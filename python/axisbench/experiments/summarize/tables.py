@@ -62,6 +62,7 @@ def eval_markdown(e, ev, names, seeds, st):
             ", ".join(pct(x) for x in ent["spread"][s]["per_seed"]) +
             f" ({pct(ent['spread'][s]['mean'])} ± {100 * ent['spread'][s]['std']:.1f})"
             for s in splits) + " |")
+    md += stage_markdown(rows, splits)
     for axis, title, fmt in (("azimuths", "camera azimuth offset", "{}°"),
                              ("perturbations", "perturbation level", "{}")):
         keys = list(base["pooled"][axis])
@@ -99,6 +100,34 @@ def eval_markdown(e, ev, names, seeds, st):
                     ", ".join(pct(x) for x in sp[k]["per_seed"]) +
                     f" ({pct(sp[k]['mean'])} ± {100 * sp[k]['std']:.1f})" for k in keys) + " |")
     md.append("")
+    return md
+
+
+def stage_markdown(rows, splits):
+    """Where each policy lost its episodes: per policy and split, each stage's episodes reached
+    (pooled over seeds) and, in brackets, the rate given the stage before. Empty for results
+    recorded before stages existed."""
+    funnels = [(label, b["funnels"]) for label, b in rows if "funnels" in b]
+    if not funnels:
+        return []
+    names = [st["name"] for st in next(iter(funnels[0][1].values()))["stages"]]
+    md = ["", "Task stages (pooled over seeds; each stage's episodes reached, in brackets the rate "
+          "given the stage before; the last stage is the task's success):", "",
+          "| policy | positions | " + " | ".join(names) + " | mean progress |",
+          "| --- | --- |" + " --- |" * (len(names) + 1)]
+    for label, f in funnels:
+        for s in splits:
+            if s not in f or f[s]["episodes"] == 0:
+                continue
+            cells = []
+            for k, st in enumerate(f[s]["stages"]):
+                r, g = st["reached"], st["given_previous"]
+                text = f"{r['successes']}/{r['episodes']} ({pct(r['success_rate'])})"
+                if k > 0 and g["episodes"]:
+                    text += f" [{pct(g['success_rate'])}]"
+                cells.append(text)
+            md.append(f"| {label} | {SPLIT_NAMES[s]} | " + " | ".join(cells) +
+                      f" | {pct(f[s]['mean_progress'])} |")
     return md
 
 
@@ -223,8 +252,11 @@ def cost_markdown(result, st):
                   + (f", server inference per query (median by task) {min(ms):.2f}–{max(ms):.2f} ms"
                      if ms else "") + ".")
     if result["figures"]:
+        staged = any("_stage_" in f for f in result["figures"])
         md += ["", "Figures: `bars_<eval>.png` (success with intervals), "
                "`heatmap_<eval>_<variant>_<azimuth>.png` (pooled over seeds), "
+               + ("`heatmap_<eval>_<variant>_<azimuth>_stage_<stage>.png` (episodes reaching each "
+                  "stage before the last), " if staged else "") +
                "`compare_<eval>_<b>_minus_<a>_<azimuth>.png`; every number in `summary.json`."]
     return md
 
@@ -244,7 +276,13 @@ def figure_caption(fig, st):
                 "95% Wilson intervals; the expert's success over the demonstrations last")
     ev = next(n for n in sorted(evals, key=len, reverse=True) if rest.startswith(n + "_"))
     rest = rest[len(ev) + 1:]
+    stage = None
+    if "_stage_" in rest:  # a stage heatmap: <variant>_<azimuth>_stage_<stage>
+        rest, stage = rest.split("_stage_", 1)
     rest, azimuth = rest.rsplit("_", 1)
+    if stage is not None:
+        return (f"{evals[ev]}, azimuth {azimuth}°: episodes reaching the stage {stage} per cell, "
+                f"{labels[rest]}, pooled over seeds")
     if kind == "compare":
         b, a = rest.split("_minus_")
         return f"{evals[ev]}, azimuth {azimuth}°: {labels[b]} minus {labels[a]}, pooled over seeds"
