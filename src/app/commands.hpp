@@ -28,6 +28,7 @@ void RegisterBenchPhysics(CLI::App& bench);
 void RegisterBenchRender(CLI::App& bench);
 void RegisterBenchPolicy(CLI::App& bench);
 void RegisterBenchBatch(CLI::App& bench);
+void RegisterBenchStages(CLI::App& bench);
 
 // "a,b,c" as numbers; throws InputError naming `option` and the bad item.
 std::vector<double> ParseNumberList(const std::string& text, const std::string& option);

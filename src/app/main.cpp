@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   axisbench::app::RegisterBenchPolicy(*bench);
   axisbench::app::RegisterBenchBatch(*bench);
   axisbench::app::RegisterBenchDemo(*bench);
+  axisbench::app::RegisterBenchStages(*bench);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -73,4 +73,12 @@ void TileHorizontally(std::span<const core::Image* const> images, core::Image* o
   }
 }
 
+void DrawCaption(core::Image* image, const std::string& text) {
+  if (image->height < kCaptionHeight || image->width == 0) return;
+  cv::Mat m(image->height, image->width, CV_8UC3, image->Pixel(0, 0));
+  cv::rectangle(m, cv::Rect(0, 0, image->width, kCaptionHeight), cv::Scalar(24, 24, 24), cv::FILLED);
+  cv::putText(m, text, cv::Point(6, kCaptionHeight - 5), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+              cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+}
+
 }  // namespace axisbench::io

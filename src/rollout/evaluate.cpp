@@ -187,6 +187,11 @@ StepCallback VideoRecorder(Slot& slot) {
       if (v->rgb.height > 0) views.push_back(first_image_cue(*v));
     }
     io::TileHorizontally(views, &slot.tile);
+    // The stage reached so far, over the frames (the episode is the slot's, running).
+    const Episode& e = *slot.episode;
+    const std::string stage = e.furthest_stage_name();
+    io::DrawCaption(&slot.tile, "step " + std::to_string(e.stats().steps) + "   stage: " +
+                                    (stage.empty() ? "none yet" : stage));
     slot.video->Add(slot.tile);
   };
 }

@@ -2,6 +2,8 @@
 // lock that keeps a run directory to one run at a time; and the worker's world, reset for each
 // episode, against fresh worlds.
 #include <gtest/gtest.h>
+
+#include <cstdio>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -172,6 +174,19 @@ TEST_F(EvaluateTest, OracleSucceedsZeroFailsAndTheReportCountsTheEpisodes) {
        "while True:\n ok,f=c.read()\n if not ok: break\n n+=1; w=f.shape[1]\nprint(n, w)",
        (dir_ / "zero" / "videos" / "episode_0.mp4").string()});
   EXPECT_EQ(probe.out, "80 1024\n") << probe.err;  // max_steps 80, four 256-px views
+  // Each frame carries a caption strip with the stage reached so far: dark at its left end
+  // (before the text), with the light text in it, and the views below it.
+  const auto strip = testing::RunProcess(
+      {"/usr/bin/python3", "-c",
+       "import cv2,sys; c=cv2.VideoCapture(sys.argv[1]); ok,f=c.read()\n"
+       "print(int(f[2:16, 0:4].mean()), int(f[0:18, 0:300].max()), int(f[40:80].mean()))",
+       (dir_ / "zero" / "videos" / "episode_0.mp4").string()});
+  int left = 0, brightest = 0, below = 0;
+  ASSERT_EQ(std::sscanf(strip.out.c_str(), "%d %d %d", &left, &brightest, &below), 3) << strip.err;
+  constexpr int kDarkStrip = 60, kTextLevel = 180;  // 8-bit levels (the strip is 24, H.264 blurs)
+  EXPECT_LT(left, kDarkStrip);
+  EXPECT_GT(brightest, kTextLevel);
+  EXPECT_GT(below, kDarkStrip) << "the front view below the strip";
   EXPECT_FALSE(fs::exists(dir_ / "zero" / "videos" / "episode_0.partial.mp4"));
   const Json zr = core::ReadJsonFile(dir_ / "zero" / "report.json");
   EXPECT_EQ(zr["overall"]["successes"].get<int>(), 0);

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <memory>
 #include <span>
+#include <string>
 
 #include "axisbench/core/image.hpp"
 
@@ -34,5 +35,9 @@ class VideoWriter {
 
 // The images side by side, left to right (all of one height), into `out` (buffer reused).
 void TileHorizontally(std::span<const core::Image* const> images, core::Image* out);
+
+// Writes `text` in white on a dark strip across the top of `image` (kCaptionHeight pixels).
+inline constexpr int kCaptionHeight = 18;  // px
+void DrawCaption(core::Image* image, const std::string& text);
 
 }  // namespace axisbench::io
