@@ -177,6 +177,22 @@ void RequireObject(const TaskSpec& task, const std::string& name, const FieldSco
   if (task.ObjectIndex(name) < 0) scope.Fail(key, "no object named '" + name + "' in `objects`");
 }
 
+int RequireObjectOrArticulated(const TaskSpec& task, const std::string& object,
+                               const std::string& articulated, const FieldScope& scope) {
+  if (object.empty() == articulated.empty()) {
+    scope.Fail("object", "give exactly one of `object` and `articulated`");
+  }
+  if (!object.empty()) {
+    RequireObject(task, object, scope, "object");
+    return -1;
+  }
+  const int a = task.ArticulatedIndex(articulated);
+  if (a < 0) {
+    scope.Fail("articulated", "no articulated object named '" + articulated + "' in `articulated`");
+  }
+  return a;
+}
+
 void RequireArticulatedLink(const TaskSpec& task, int articulated, const std::string& link,
                             const FieldScope& scope, const char* key) {
   const auto urdf = core::ResolveResource(task.articulated[articulated].spec.urdf);

@@ -101,7 +101,7 @@ TEST(HtmlPage, RendersTheMarkdownOfASummary) {
   EXPECT_NE(doc.find("<p>Some <code>code</code> and <strong>bold</strong> text wrapped.</p>"),
             std::string::npos)
       << doc;
-  EXPECT_NE(doc.find("<h2 id=\"table\">Table</h2>"), std::string::npos);
+  EXPECT_NE(doc.find("<h2>Table</h2>"), std::string::npos);
   EXPECT_NE(doc.find("<tr><th>policy</th><th>rate</th></tr>"), std::string::npos);
   EXPECT_NE(doc.find("<tr><td>a&lt;b</td><td>50%</td></tr>"), std::string::npos);
   EXPECT_EQ(Count(doc, "<tr>"), 3u);  // the separator row is not a row

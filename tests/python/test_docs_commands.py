@@ -76,6 +76,8 @@ SUBSTITUTIONS = [
     (r"(bench batch --latency-ms 50) --episodes 64 --steps 30$",
      r"\1 --episodes 4 --steps 5 --batch 1,4 --workers 1",
      "batched queries: 4 episodes of 5 steps, K = 1 and 4, one worker"),
+    (r"(bench stages)$", r"\1 --task tasks/pick_up_bowl.json --repeats 1",
+     "stage checks: one task's one episode"),
     (r"^scripts/fuzz\.sh$", "scripts/fuzz.sh 2000", "10^6 fuzz inputs -> 2000"),
     (r"(scripts/soak\.py) --episodes 1000 --workers 2 --steps 20$",
      r"\1 --episodes 300 --workers 2 --steps 5 --warmup-frac 0.3 --max-growth-pct 100",
@@ -94,7 +96,7 @@ SUBSTITUTIONS = [
 _SERVER = r"^(/usr/bin/python3 )?scripts/serve_policy\.py (?!.*--help)(?P<args>.*?)(\s*&)?$"
 _AXISBENCH = (r"^(LP_NUM_THREADS=1 )?build/src/app/axisbench "
               r"(info|render|demo|replay|cues|eval|report|page|leaderboard|"
-              r"suite (run|score|compare)|bench (physics|render|policy|batch|demo))( |$)")
+              r"suite (run|score|compare)|bench (physics|render|policy|batch|demo|stages))( |$)")
 
 # (name, pattern, what the test does). The first rule whose pattern matches a command applies.
 RULES = [

@@ -46,6 +46,11 @@ void RequireTarget(const TaskSpec& task, const std::string& object, const std::s
 void RequireArticulatedLink(const TaskSpec& task, int articulated, const std::string& link,
                             const core::FieldScope& scope, const char* key);
 
+// Checks that exactly one of `object` (an object of the task) and `articulated` (an articulated
+// object of the task) is given; returns the articulated object's index, or -1 for an object.
+int RequireObjectOrArticulated(const TaskSpec& task, const std::string& object,
+                               const std::string& articulated, const core::FieldScope& scope);
+
 // The fields of a predicate about an object over a target (place, over): object, target,
 // target_link and target_radius (an articulated target), footprint_margin.
 template <typename P>

@@ -21,18 +21,10 @@ const core::FieldList<GraspedParams>& Fields() {
 
 void Resolve(const SuccessSpec& s, const TaskSpec& task, const core::FieldScope& scope) {
   const GraspedParams& p = s.Params<GraspedParams>();
-  if (p.object.empty() == p.articulated.empty()) {
-    scope.Fail("object", "give exactly one of `object` and `articulated`");
+  if (RequireObjectOrArticulated(task, p.object, p.articulated, scope) >= 0 &&
+      scope.Given("off_table")) {
+    scope.Fail("off_table", "only with `object`");
   }
-  if (!p.object.empty()) {
-    RequireObject(task, p.object, scope, "object");
-    return;
-  }
-  if (task.ArticulatedIndex(p.articulated) < 0) {
-    scope.Fail("articulated",
-               "no articulated object named '" + p.articulated + "' in `articulated`");
-  }
-  if (scope.Given("off_table")) scope.Fail("off_table", "only with `object`");
 }
 
 }  // namespace

@@ -24,18 +24,10 @@ const core::FieldList<TcpNearParams>& Fields() {
 
 void Resolve(const SuccessSpec& s, const TaskSpec& task, const core::FieldScope& scope) {
   const TcpNearParams& p = s.Params<TcpNearParams>();
-  if (p.object.empty() == p.articulated.empty()) {
-    scope.Fail("object", "give exactly one of `object` and `articulated` (with `link`)");
-  }
-  if (!p.object.empty()) {
-    RequireObject(task, p.object, scope, "object");
+  const int a = RequireObjectOrArticulated(task, p.object, p.articulated, scope);
+  if (a < 0) {
     if (!p.link.empty()) scope.Fail("link", "only with `articulated`");
     return;
-  }
-  const int a = task.ArticulatedIndex(p.articulated);
-  if (a < 0) {
-    scope.Fail("articulated",
-               "no articulated object named '" + p.articulated + "' in `articulated`");
   }
   if (p.link.empty()) scope.Fail("link", "required with `articulated`");
   RequireArticulatedLink(task, a, p.link, scope, "link");
