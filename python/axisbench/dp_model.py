@@ -469,11 +469,11 @@ def load_frozen_encoders(model: DPNet, bc_ckpt: dict):
         p.requires_grad_(False)
 
 
-def train(args, config, data, random_shift, chunk_targets, log=print, snapshot=None):
+def train(args, config, data, augmented_views, chunk_targets, log=print, snapshot=None):
     """Trains a DP on `data` (train_bc.load_demos) -> (checkpoint dict, facts dict). `args`:
     train_bc's (steps, warmup, batch_size, lr, weight_decay, shift, seed, encoder_source: the
-    frozen encoders' BC checkpoint or None); random_shift and chunk_targets: the trainer's image
-    augmentation and action windows, shared with BC. After each step k in args.snapshots,
+    frozen encoders' BC checkpoint or None); augmented_views and chunk_targets: the trainer's
+    augmented image inputs and action windows, shared with BC. After each step k in args.snapshots,
     snapshot(k, checkpoint dict, facts dict) gets the EMA weights of that moment (the learning
     rate still on the schedule of all args.steps)."""
     stats = normalisation(data)
@@ -523,9 +523,7 @@ def train(args, config, data, random_shift, chunk_targets, log=print, snapshot=N
         if frozen:
             return frames[prev[idx]], frames[idx]
         both = np.concatenate([prev[idx], idx])
-        views = [random_shift(bc_model.images_to_tensor(v[both], None if r is None else r[both]),
-                              args.shift, gen)
-                 for v, r in zip(data["views"], data["rays"])]
+        views = augmented_views(data, both, args.shift, gen)
         f = torch.cat([model.image_features(views), state_t[both]], dim=1)
         return f[:len(idx)], f[len(idx):]
 

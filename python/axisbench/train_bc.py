@@ -2,8 +2,9 @@
 axisbench demonstration file.
 
     train_bc.py demos.hdf5 --out policy.pt [--cues NAME,...] [--cue] [--views front,wrist]
-        [--image-size 96] [--chunk 1] [--epochs 10] [--batch-size 64] [--lr 1e-3] [--seed 0]
-        [--shift 4] [--encoder spatial_softmax|pooled] [--ray-fusion embed|concat] [--cache DIR]
+        [--image-size 96] [--chunk 1] [--epochs 10 | --steps N] [--snapshots K,...]
+        [--batch-size 64] [--lr 1e-3] [--seed 0] [--shift 4] [--encoder spatial_softmax|pooled]
+        [--ray-fusion embed|concat] [--cache DIR]
     train_bc.py demos.hdf5 --out dp.pt --policy dp [--encoder frozen:bc.pt] [--steps N]
         [--horizon 16] [--n-action-steps 8] [--down-dims 64,128,256] [--inference-steps 10] ...
 
@@ -27,9 +28,11 @@ demonstration's end). The
 network, preprocessing and checkpoint format live in axisbench.bc_model, which
 `serve_policy.py --policy bc` uses too.
 
-Training: MSE on normalised actions, AdamW with a cosine learning-rate decay, random image
-shifts of up to --shift pixels (the same shift for a view's RGB and its cues), data order and
-initialisation from --seed. Two torch threads (this is meant for a small CPU). Prints a progress
+Training: MSE on normalised actions, AdamW with a cosine learning-rate decay over --steps
+gradient steps (default --epochs passes over the samples, a fresh permutation each pass), random
+image shifts of up to --shift pixels (the same shift for a view's RGB and its cues, gathered
+from the uint8 arrays: augmented_views), data order and initialisation from --seed; --snapshots
+also writes the weights after those steps (OUT_step<K>.pt). Two torch threads (this is meant for a small CPU). Prints a progress
 line per epoch with the loss and, at the end, training samples per second.
 
 The checkpoint (torch.save of a dict) holds the config (its `cues`: the names and kinds the
@@ -174,7 +177,8 @@ def normalisation(data):
 
 def random_shift(x: torch.Tensor, pad: int, generator: torch.Generator) -> torch.Tensor:
     """Each image of (N, C, S, S) shifted by a random integer offset in [-pad, pad] pixels,
-    edges replicated (DrQ's augmentation)."""
+    edges replicated (DrQ's augmentation). The definition, one sample at a time: training uses
+    augmented_views, which gives the same tensors from the same generator state."""
     if pad <= 0:
         return x
     n, _, h, w = x.shape
@@ -182,6 +186,33 @@ def random_shift(x: torch.Tensor, pad: int, generator: torch.Generator) -> torch
     offsets = torch.randint(0, 2 * pad + 1, (n, 2), generator=generator)
     return torch.stack([padded[i, :, oy:oy + h, ox:ox + w]
                         for i, (oy, ox) in enumerate(offsets.tolist())])
+
+
+def augmented_views(data, idx, pad: int, generator: torch.Generator) -> list:
+    """The network's inputs for samples `idx` of `data` (load_demos's arrays): per view a
+    (len(idx), C [+ R], S, S) float32 tensor, images in [0, 1] then rays, each sample shifted
+    as random_shift shifts it (one offset draw per view, in view order), bit for bit.
+
+    The shift is one gather from the uint8 dataset: replicating the edges and cropping is
+    reading row clamp(y + oy - pad) and column clamp(x + ox - pad), so the samples, the crop and
+    the padding are a single fancy index, and only the crop is converted to float."""
+    if pad <= 0:
+        return [bc_model.images_to_tensor(v[idx], None if r is None else r[idx])
+                for v, r in zip(data["views"], data["rays"])]
+    out = []
+    for v, r in zip(data["views"], data["rays"]):
+        n, h, w = len(idx), v.shape[1], v.shape[2]
+        offsets = torch.randint(0, 2 * pad + 1, (n, 2), generator=generator).numpy()
+        rows = np.clip(offsets[:, :1] - pad + np.arange(h), 0, h - 1)[:, :, None]
+        cols = np.clip(offsets[:, 1:] - pad + np.arange(w), 0, w - 1)[:, None, :]
+        sample = np.asarray(idx)[:, None, None]
+        x = torch.from_numpy(v[sample, rows, cols]).permute(0, 3, 1, 2).contiguous()
+        x = x.float().div_(255.0)
+        if r is not None:
+            rays = torch.from_numpy(r[sample, rows, cols]).permute(0, 3, 1, 2).contiguous()
+            x = torch.cat([x, rays], dim=1)
+        out.append(x)
+    return out
 
 
 def facts_path(checkpoint) -> pathlib.Path:
@@ -217,12 +248,13 @@ def parse_args(argv=None):
     p.add_argument("--batch-size", type=int, default=64)
     p.add_argument("--lr", type=float, default=None, help="default 1e-3 (bc), 1e-4 (dp)")
     p.add_argument("--weight-decay", type=float, default=None, help="default 1e-4 (bc), 1e-6 (dp)")
+    p.add_argument("--steps", type=int, default=None,
+                   help="gradient steps (default: --epochs passes over the samples)")
+    p.add_argument("--snapshots", default="", metavar="K[,K...]",
+                   help="also write the weights (a dp's EMA weights) after each of these steps, "
+                        "as OUT_step<K>.pt: one run's learning curve, the learning rate on the "
+                        "schedule of all the steps")
     dp = p.add_argument_group("Diffusion Policy (--policy dp)")
-    dp.add_argument("--steps", type=int, default=None,
-                    help="gradient steps (default: --epochs passes over the samples)")
-    dp.add_argument("--snapshots", default="", metavar="K[,K...]",
-                    help="also write the EMA weights after each of these steps, as "
-                         "OUT_step<K>.pt (one run's learning curve)")
     dp.add_argument("--warmup", type=int, default=500,
                     help="learning-rate warm-up steps (at most a tenth of --steps)")
     dp.add_argument("--horizon", type=int, default=None, help="actions predicted (16)")
@@ -244,8 +276,6 @@ def parse_args(argv=None):
         args.lr = 1e-4 if args.policy == "dp" else 1e-3
     if args.weight_decay is None:
         args.weight_decay = 1e-6 if args.policy == "dp" else 1e-4
-    if args.policy == "bc" and args.steps is not None:
-        p.error("--steps: for --policy dp (bc trains --epochs)")
     if args.policy == "dp" and args.chunk != 1:
         p.error("--chunk: a dp predicts --horizon actions and replies with --n-action-steps")
     if args.steps is not None and args.steps < 1:
@@ -254,9 +284,9 @@ def parse_args(argv=None):
         args.snapshots = sorted({int(k) for k in args.snapshots.split(",") if k})
     except ValueError:
         p.error(f"--snapshots {args.snapshots!r}: comma-separated step counts")
-    if args.snapshots and (args.policy != "dp" or args.snapshots[0] < 1 or
+    if args.snapshots and (args.snapshots[0] < 1 or
                            (args.steps is not None and args.snapshots[-1] >= args.steps)):
-        p.error("--snapshots: dp step counts between 1 and --steps - 1")
+        p.error("--snapshots: step counts between 1 and --steps - 1")
     if args.down_dims is not None:
         args.down_dims = [int(c) for c in args.down_dims.split(",")]
     args.encoder_source = None
@@ -333,8 +363,11 @@ def parse_args(argv=None):
     return args
 
 
-def train_bc(args, config, data):
-    """Trains the BC network on `data` -> (checkpoint dict, facts dict)."""
+def train_bc(args, config, data, snapshot=None):
+    """Trains the BC network on `data` -> (checkpoint dict, facts dict): args.steps gradient
+    steps (default args.epochs passes over the samples), a fresh permutation of the samples at
+    each pass. After each step k in args.snapshots, snapshot(k, checkpoint dict, facts dict) gets
+    the weights of that moment (the learning rate still on the schedule of all the steps)."""
     n = len(data["actions"])
     stats = normalisation(data)
     targets = chunk_targets(data["actions"], data["demo"], data["step"], config["chunk"])
@@ -347,46 +380,64 @@ def train_bc(args, config, data):
     params = sum(p.numel() for p in model.parameters())
     opt = torch.optim.AdamW(model.parameters(), lr=args.lr, weight_decay=args.weight_decay)
     steps_per_epoch = (n + args.batch_size - 1) // args.batch_size
-    sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=args.epochs * steps_per_epoch)
+    steps = args.steps if args.steps is not None else args.epochs * steps_per_epoch
+    epochs = (steps + steps_per_epoch - 1) // steps_per_epoch
+    snapshots = set(args.snapshots or [])
+    if snapshots and max(snapshots) >= steps:
+        raise SystemExit(f"train_bc: --snapshots {max(snapshots)}: not below the {steps} "
+                         f"training steps")
+    sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=steps)
     order_rng = np.random.default_rng(args.seed)
     aug = torch.Generator().manual_seed(args.seed)
 
+    def finish(k):
+        """The checkpoint and facts of the weights after k steps."""
+        train_s = time.monotonic() - train_start
+        model.eval()
+        probe_idx = np.arange(min(PROBE_SAMPLES, n))
+        probe_views = [v[probe_idx] for v in data["views"]]
+        probe_rays = [None if r is None else r[probe_idx] for r in data["rays"]]
+        probe_state = data["state"][probe_idx]
+        probe = {"views": probe_views, "rays": probe_rays, "state": probe_state,
+                 "actions": bc_model.predict(model, stats, probe_views, probe_state, probe_rays)}
+        facts = {"epochs": k // steps_per_epoch if k % steps_per_epoch == 0 else
+                 k / steps_per_epoch, "steps": k, "scheduled_steps": steps,
+                 "final_loss": loss_value, "train_s": train_s,
+                 "samples_per_s": seen / train_s, "parameters": params}
+        ckpt = bc_model.make_checkpoint(model, stats, {"probe": probe})
+        model.train()
+        return ckpt, facts
+
     train_start = time.monotonic()
     loss_value = float("nan")
-    for epoch in range(args.epochs):
-        model.train()
-        order = order_rng.permutation(n)
-        total, count = 0.0, 0
-        epoch_start = time.monotonic()
-        for b in range(steps_per_epoch):
-            idx = np.sort(order[b * args.batch_size:(b + 1) * args.batch_size])
-            views = [random_shift(bc_model.images_to_tensor(v[idx], None if r is None else r[idx]),
-                                  args.shift, aug)
-                     for v, r in zip(data["views"], data["rays"])]
-            pred = model(views, state_t[idx])
-            loss = F.mse_loss(pred, targets_t[idx])
-            opt.zero_grad(set_to_none=True)
-            loss.backward()
-            opt.step()
-            sched.step()
-            total += loss.item() * len(idx)
-            count += len(idx)
-        loss_value = total / count
-        rate = count / (time.monotonic() - epoch_start)
-        print(f"train_bc: epoch {epoch + 1}/{args.epochs} loss {loss_value:.4f} "
-              f"lr {sched.get_last_lr()[0]:.2e} {rate:.0f} samples/s", flush=True)
-    train_s = time.monotonic() - train_start
-
-    model.eval()
-    probe_idx = np.arange(min(PROBE_SAMPLES, n))
-    probe_views = [v[probe_idx] for v in data["views"]]
-    probe_rays = [None if r is None else r[probe_idx] for r in data["rays"]]
-    probe_state = data["state"][probe_idx]
-    probe = {"views": probe_views, "rays": probe_rays, "state": probe_state,
-             "actions": bc_model.predict(model, stats, probe_views, probe_state, probe_rays)}
-    facts = {"epochs": args.epochs, "final_loss": loss_value, "train_s": train_s,
-             "samples_per_s": args.epochs * n / train_s, "parameters": params}
-    return bc_model.make_checkpoint(model, stats, {"probe": probe}), facts
+    seen = 0
+    model.train()
+    for k in range(steps):
+        b = k % steps_per_epoch
+        if b == 0:
+            order = order_rng.permutation(n)
+            total, count = 0.0, 0
+            epoch_start = time.monotonic()
+        idx = np.sort(order[b * args.batch_size:(b + 1) * args.batch_size])
+        views = augmented_views(data, idx, args.shift, aug)
+        pred = model(views, state_t[idx])
+        loss = F.mse_loss(pred, targets_t[idx])
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        opt.step()
+        sched.step()
+        total += loss.item() * len(idx)
+        count += len(idx)
+        seen += len(idx)
+        if b == steps_per_epoch - 1 or k == steps - 1:
+            loss_value = total / count
+            rate = count / (time.monotonic() - epoch_start)
+            print(f"train_bc: epoch {k // steps_per_epoch + 1}/{epochs} loss {loss_value:.4f} "
+                  f"lr {sched.get_last_lr()[0]:.2e} {rate:.0f} samples/s", flush=True)
+        if k + 1 in snapshots and snapshot is not None:
+            loss_value = total / count
+            snapshot(k + 1, *finish(k + 1))
+    return finish(steps)
 
 
 def main(argv=None):
@@ -430,13 +481,15 @@ def main(argv=None):
         if args.steps is None:
             args.steps = args.epochs * ((n + args.batch_size - 1) // args.batch_size)
         ckpt, facts = dp_model.train(
-            args, config, data, random_shift, chunk_targets,
+            args, config, data, augmented_views, chunk_targets,
             log=lambda line: print(line, flush=True),
             snapshot=lambda k, c, f: write(snapshot_path(out, k), c, f))
     else:
-        ckpt, facts = train_bc(args, config, data)
+        ckpt, facts = train_bc(args, config, data,
+                               snapshot=lambda k, c, f: write(snapshot_path(out, k), c, f))
     train_info = write(out, ckpt, facts)
-    length = (f"{args.steps} steps" if args.policy == "dp" else f"{args.epochs} epochs")
+    length = (f"{train_info['steps']} steps" if args.policy == "dp" or args.steps is not None
+              else f"{args.epochs} epochs")
     print(f"train_bc: {train_info['parameters']} parameters, {length} in "
           f"{train_info['train_s']:.1f} s, {train_info['samples_per_s']:.0f} training samples/s, "
           f"final loss {train_info['final_loss']:.4f} -> {out}", flush=True)

@@ -547,3 +547,36 @@ def test_served_metadata_names_the_checkpoint_without_this_machines_paths(traine
     for meta in (plain, routed):
         for s in json_strings(meta):
             assert not s.startswith("/") and str(tmp_path) not in s and str(ROOT) not in s, s
+
+
+@pytest.mark.parametrize("rays", [False, True])
+def test_fused_augmentation_gives_the_per_sample_shift_bit_for_bit(rays):
+    """train_bc.augmented_views (one gather from the uint8 arrays) against its definition,
+    random_shift of the float tensors one sample at a time, from the same generator state:
+    equal tensors, equal layout, and the generator left in the same state (the next batch's
+    offsets too). Non-square images and unsorted, repeated indices (as DP's frame pairs)."""
+    from axisbench import train_bc
+    rng = np.random.default_rng(5)
+    views = [rng.integers(0, 256, (30, 12, 10, 6), dtype=np.uint8) for _ in range(2)]
+    ray_arrays = [rng.standard_normal((30, 12, 10, 6)).astype(np.float32) if rays else None
+                  for _ in range(2)]
+    data = {"views": views, "rays": ray_arrays}
+    idx = np.array([7, 3, 3, 29, 0, 12])
+    for pad in (0, 1, 4, 11):  # 11: offsets past the image's own size are clamped too
+        g_fused, g_loop = torch.Generator().manual_seed(9), torch.Generator().manual_seed(9)
+        fused = train_bc.augmented_views(data, idx, pad, g_fused)
+        loop = [train_bc.random_shift(
+            bc_model.images_to_tensor(v[idx], None if r is None else r[idx]), pad, g_loop)
+            for v, r in zip(views, ray_arrays)]
+        for a, b in zip(fused, loop):
+            assert a.dtype == b.dtype == torch.float32
+            assert a.shape == b.shape == (len(idx), 12 if rays else 6, 12, 10)
+            assert torch.equal(a, b), f"pad {pad}"
+            if pad > 0:
+                assert a.is_contiguous() and b.is_contiguous()
+        assert torch.equal(torch.randint(0, 100, (4,), generator=g_fused),
+                           torch.randint(0, 100, (4,), generator=g_loop))
+    # The shift does move pixels: with pad 4, some sample differs from its unshifted image.
+    shifted = train_bc.augmented_views(data, idx, 4, torch.Generator().manual_seed(9))[0]
+    assert not torch.equal(shifted, bc_model.images_to_tensor(views[0][idx], ray_arrays[0][idx]
+                                                              if rays else None))

@@ -557,3 +557,53 @@ def test_dp_snapshots_of_one_run_are_evaluated_as_variants(tmp_path):
                            BINARY], capture_output=True, text=True, timeout=60,
                           env={**os.environ, "AXISBENCH_ROOT": str(ROOT)})
     assert proc.returncode == 2 and "'s4' writes no snapshot at step 3" in proc.stderr
+
+
+def test_bc_snapshots_of_one_run_are_evaluated_as_variants(tmp_path):
+    """reference_curves' design at tiny scale: a BC variant trained for `steps` gradient steps
+    writes snapshots, a variant evaluated on one of them (snapshot_of); one training stage, each
+    evaluation on its own checkpoint, whose facts say how many steps it had."""
+    spec = json.loads((ROOT / "experiments" / "reference_curves.json").read_text())
+    spec["name"] = "bcsnap"
+    spec["datasets"] = {"pick_up_bowl_lift": dict(spec["datasets"]["pick_up_bowl_lift"],
+                                                  episodes=1, workers=1)}
+    spec["tasks"] = {"pick_up_bowl_lift": {}}
+    spec["train"].update(image_size=24, batch_size=16)
+    spec["variants"] = [
+        {"name": "s2", "views": ["front"], "train": {"steps": 2, "snapshot_of": "s5"}},
+        {"name": "s5", "views": ["front"], "train": {"steps": 5, "snapshots": [2]}}]
+    spec["evals"][0]["overrides"] = {"repeats": 1, "max_steps": 4}
+    spec["plots"] = []
+    study = tmp_path / "bcsnap.json"
+    study.write_text(json.dumps(spec))
+    proc = subprocess.run(["/usr/bin/python3", str(RUN), str(study), "--out", str(tmp_path / "out"),
+                           "--cache", str(tmp_path / "cache"), "--binary", BINARY],
+                          capture_output=True, text=True, timeout=RUN_TIMEOUT_S,
+                          env={**os.environ, "AXISBENCH_ROOT": str(ROOT)})
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    stages = json.loads((tmp_path / "out" / "stages.json").read_text())
+    assert [s["name"] for s in stages if s["kind"] == "models"] == [
+        "train pick_up_bowl_lift-s5 seed 0"]
+    served = {json.loads(p.read_text())["name"]: json.loads(p.read_text())["model_file"]
+              for p in (tmp_path / "cache" / "runs").glob("*/done.json")}
+    assert served == {"eval validation pick_up_bowl_lift-s2 seed 0": "model_step2.pt",
+                      "eval validation pick_up_bowl_lift-s5 seed 0": "model.pt"}
+    model_dir = next((tmp_path / "cache" / "models").glob("*/model.pt")).parent
+    snap = json.loads((model_dir / "model_step2.json").read_text())
+    last = json.loads((model_dir / "model.json").read_text())
+    assert (snap["steps"], snap["scheduled_steps"]) == (2, 5)
+    assert (last["steps"], last["scheduled_steps"]) == (5, 5)
+    # A snapshot past the run's end is refused before anything runs.
+    spec["variants"][1]["train"]["snapshots"] = [2, 7]
+    spec["variants"][0]["train"]["steps"] = 7
+    study.write_text(json.dumps(spec))
+    proc = subprocess.run(["/usr/bin/python3", str(RUN), str(study), "--dry-run", "--binary",
+                           BINARY], capture_output=True, text=True, timeout=60,
+                          env={**os.environ, "AXISBENCH_ROOT": str(ROOT)})
+    assert proc.returncode == 2, proc.stdout + proc.stderr and "7 is not below the run's 5 steps" in proc.stderr
+    spec["variants"][1]["train"]["snapshots"] = [2]
+    study.write_text(json.dumps(spec))
+    proc = subprocess.run(["/usr/bin/python3", str(RUN), str(study), "--dry-run", "--binary",
+                           BINARY], capture_output=True, text=True, timeout=60,
+                          env={**os.environ, "AXISBENCH_ROOT": str(ROOT)})
+    assert proc.returncode == 2 and "'pick_up_bowl_lift-s5' trains 5 steps, not 7" in proc.stderr

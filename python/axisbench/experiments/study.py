@@ -23,15 +23,17 @@ TASK_SEP = "-"
 PLOT_KEYS = {"name", "title", "eval", "split", "x_label", "series"}
 SPLITS = ("in_distribution", "novel", "novel_interior", "novel_exterior", "overall")
 DATASET_KEYS = {"task", "episodes", "seed", "azimuths", "cues", "workers"}
+# `steps` (gradient steps, instead of `epochs` passes) and `snapshots` (step counts) after which
+# a run also writes its weights (a DP's EMA weights); a variant with `snapshot_of: V` trains
+# nothing and is evaluated on V's snapshot at its own `steps`: one run's learning curve.
 TRAIN_KEYS = {"epochs", "image_size", "batch_size", "lr", "weight_decay", "chunk", "channels",
-              "hidden", "shift", "encoder", "ray_fusion", "threads"}
+              "hidden", "shift", "encoder", "ray_fusion", "threads", "steps", "snapshots",
+              "snapshot_of"}
 # Diffusion Policy (train_bc.py --policy dp): its options, and `frozen_encoder`, the BC training
 # settings of the model whose encoders it freezes (the runner trains that model first).
-# `snapshots` (step counts) writes a run's EMA weights along the way; a variant with
-# `snapshot_of: V` trains nothing and is evaluated on V's snapshot at its own `steps`.
-DP_TRAIN_KEYS = {"policy", "steps", "warmup", "horizon", "n_action_steps", "obs_stride",
-                 "down_dims", "train_timesteps", "inference_steps", "frozen_encoder",
-                 "snapshots", "snapshot_of"}
+DP_TRAIN_KEYS = {"policy", "warmup", "horizon", "n_action_steps", "obs_stride",
+                 "down_dims", "train_timesteps", "inference_steps", "frozen_encoder"}
+FROZEN_ENCODER_KEYS = TRAIN_KEYS - {"snapshots", "snapshot_of"}
 POLICIES = ("bc", "dp")
 VARIANT_KEYS = {"name", "label", "dataset", "views", "cues", "train", "sweep"}
 EVAL_KEYS = {"name", "label", "sweep", "overrides", "variants"}
@@ -175,7 +177,7 @@ def load_study(path, quick=False, only_tasks=None):
         v["train"] = train
         _check_policy(train, f"{where}.train", quick, study["quick"].get("train", {}))
 
-    _check_snapshots(study, w)
+    _check_snapshots(study, w, quick)
 
     if not isinstance(study["evals"], list) or not (study["evals"] or "suite" in raw):
         raise StudyError(f"{w}: evals: expected a non-empty list (or a suite)")
@@ -334,16 +336,29 @@ def _check_policy(train, where, quick, quick_train):
         raise StudyError(f"{where}.{dp_only[0]}: a Diffusion Policy key (set policy: dp)")
     frozen = train.get("frozen_encoder")
     if frozen is not None:
-        _check_keys(frozen, TRAIN_KEYS, f"{where}.frozen_encoder")
+        _check_keys(frozen, FROZEN_ENCODER_KEYS, f"{where}.frozen_encoder")
         if quick:
             train["frozen_encoder"] = deep_merge(
-                frozen, {k: v for k, v in quick_train.items() if k in TRAIN_KEYS})
+                frozen, {k: v for k, v in quick_train.items() if k in FROZEN_ENCODER_KEYS})
 
 
-def _check_snapshots(study, w):
-    """Each `snapshot_of` names a DP variant (of the same task) with the same views and cues that
-    trains itself and writes a snapshot at this variant's `steps`, or has no more steps."""
+def _check_snapshots(study, w, quick):
+    """Each `snapshots` list holds step counts below the variant's integer `steps` (with --quick,
+    whose patch shortens the training, the runner drops those past it). Each `snapshot_of` names
+    a variant (of the same task) of the same policy, views and cues that trains itself and
+    writes a snapshot at this variant's `steps`, or has as many steps."""
     by_name = {v["name"]: v for v in study["variants"]}
+    for v in study["variants"]:
+        snaps = v["train"].get("snapshots")
+        if snaps is not None:
+            where = f"{w}: variants.{v['name']}.train.snapshots"
+            steps = v["train"].get("steps")
+            if not isinstance(steps, int) or not isinstance(snaps, list) or \
+                    not all(isinstance(k, int) and k >= 1 for k in snaps):
+                raise StudyError(f"{where}: positive integer step counts, with an integer "
+                                 f"'steps'")
+            if not quick and any(k >= steps for k in snaps):
+                raise StudyError(f"{where}: {max(snaps)} is not below the run's {steps} steps")
     for v in study["variants"]:
         of = v["train"].get("snapshot_of")
         if of is None:
@@ -352,15 +367,17 @@ def _check_snapshots(study, w):
         if "task_name" in v:
             of = f"{v['task_name']}{TASK_SEP}{of}"
         target = by_name.get(of)
-        if target is None or target["train"].get("policy") != "dp" or \
-                "snapshot_of" in target["train"]:
-            raise StudyError(f"{where}: no DP variant '{of}' that trains itself")
+        if target is None or "snapshot_of" in target["train"] or \
+                target["train"].get("policy", "bc") != v["train"].get("policy", "bc"):
+            raise StudyError(f"{where}: no variant '{of}' of this policy that trains itself")
         if (target["views"], target["cues"], target["dataset"]) != \
                 (v["views"], v["cues"], v["dataset"]):
             raise StudyError(f"{where}: '{of}' has other views, cues or data")
         step, last = v["train"].get("steps"), target["train"].get("steps")
         if not isinstance(step, int) or not isinstance(last, int):
             raise StudyError(f"{where}: both variants need an integer 'steps'")
+        if step > last:
+            raise StudyError(f"{where}: '{of}' trains {last} steps, not {step}")
         if step < last and step not in target["train"].get("snapshots", []):
             raise StudyError(f"{where}: '{of}' writes no snapshot at step {step}")
         v["snapshot_of"] = of
