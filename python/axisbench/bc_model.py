@@ -30,7 +30,10 @@ one of two encoders (config `encoder`): `spatial_softmax` (the default; the expe
 coordinates of each feature map: keypoints that locate things, as in Levine et al. 2016 and
 robomimic) or `pooled` (global average pooling of the last feature maps, as the pooled
 backbones of VLAs do: where things are survives only in what the features learned to encode).
-The features of all views and the state go through the same two-layer MLP.
+The features of all views and the state go through the same two-layer MLP. A multi-task model
+(config `prompts`, the task instructions it learned; train_bc.py given several files) also
+embeds the observation's prompt: the embedding scales and shifts each normalised feature map of
+the encoders (FiLM) and joins the MLP's input, so one encoder serves every task.
 
 Runs with Debian's /usr/bin/python3 (python3-torch, python3-opencv, numpy).
 """
@@ -59,6 +62,8 @@ CUE_KINDS = ("image", "overlay", "rays")
 RAY_FUSIONS = ("embed", "concat")
 RAY_EMBED = 32  # width of the rays' MLP and of the camera embedding (ray_fusion embed)
 RAY_GRID = 4  # the rays averaged over RAY_GRID² image blocks before that MLP
+TASK_EMBED = 32  # a multi-task model's task embedding (config "prompts")
+PROMPT_KEY = "prompt"
 
 DEFAULT_CONFIG = {
     "views": ["front", "wrist"],
@@ -280,10 +285,26 @@ class ViewEncoder(nn.Module):
                                          nn.Linear(RAY_EMBED, RAY_EMBED), nn.ReLU(inplace=True))
             self.out_dim += RAY_EMBED
 
-    def forward(self, x):
+    def norm_channels(self):
+        """The channels of each GroupNorm of the convolutions, in order (what FiLM modulates)."""
+        return [m.num_channels for m in self.conv if isinstance(m, nn.GroupNorm)]
+
+    def forward(self, x, film=None):
+        """film: None, or (N, 2 * sum(norm_channels())): a scale and a shift for each normalised
+        feature map, applied after its GroupNorm, x * (1 + scale) + shift (FiLM, zero: none)."""
         if self.rays:
             x, rays = x[:, :-self.rays].contiguous(), x[:, -self.rays:].contiguous()
-        x = self.conv(x)
+        if film is None:
+            x = self.conv(x)
+        else:
+            at = 0
+            for m in self.conv:
+                x = m(x)
+                if isinstance(m, nn.GroupNorm):
+                    c = m.num_channels
+                    scale, shift = film[:, at:at + c], film[:, at + c:at + 2 * c]
+                    x = x * (1 + scale[:, :, None, None]) + shift[:, :, None, None]
+                    at += 2 * c
         x = self.keypoints(x) if self.encoder == "spatial_softmax" else self.pool(x).flatten(1)
         if self.rays:
             grid = F.adaptive_avg_pool2d(rays, RAY_GRID).flatten(1)
@@ -292,7 +313,14 @@ class ViewEncoder(nn.Module):
 
 
 class BCNet(nn.Module):
-    """views: list of (N, C, S, S) float tensors in [0, 1]; state: (N, 11) normalised."""
+    """views: list of (N, C, S, S) float tensors in [0, 1]; state: (N, 11) normalised; task:
+    (N,) int64 indices into config["prompts"] for a multi-task model, else None.
+
+    A multi-task model (config "prompts": the task instructions it was trained on) learns a
+    TASK_EMBED-wide embedding per task, which modulates every normalised feature map of each
+    view's encoder (FiLM: a per-channel scale and shift, from one linear layer per view,
+    initialised to zero so training starts from the single-task network) and joins the head's
+    input: the shared encoder's keypoints can follow the task's objects."""
 
     def __init__(self, config):
         super().__init__()
@@ -303,16 +331,42 @@ class BCNet(nn.Module):
                         config.get("encoder", "spatial_softmax"), rays=embedded)
             for _ in config["views"])
         features = sum(e.out_dim for e in self.encoders) + STATE_DIM
+        prompts = config.get("prompts")
+        if prompts:
+            self.task_embedding = nn.Embedding(len(prompts), TASK_EMBED)
+            self.film = nn.ModuleList(nn.Linear(TASK_EMBED, 2 * sum(e.norm_channels()))
+                                      for e in self.encoders)
+            for f in self.film:
+                nn.init.zeros_(f.weight)
+                nn.init.zeros_(f.bias)
+            features += TASK_EMBED
         hidden = config["hidden"]
         self.head = nn.Sequential(
             nn.Linear(features, hidden), nn.ReLU(inplace=True),
             nn.Linear(hidden, hidden), nn.ReLU(inplace=True),
             nn.Linear(hidden, config["chunk"] * ACTION_DIM))
 
-    def forward(self, views, state):
-        feats = [enc(v) for enc, v in zip(self.encoders, views)]
-        out = self.head(torch.cat(feats + [state], dim=1))
+    def forward(self, views, state, task=None):
+        if not self.config.get("prompts"):
+            feats = [enc(v) for enc, v in zip(self.encoders, views)]
+            out = self.head(torch.cat(feats + [state], dim=1))
+        else:
+            if task is None:
+                raise ValueError("a multi-task model needs each sample's task index")
+            e = self.task_embedding(task)
+            feats = [enc(v, film(e)) for enc, v, film in zip(self.encoders, views, self.film)]
+            out = self.head(torch.cat(feats + [state, e], dim=1))
         return out.reshape(-1, self.config["chunk"], ACTION_DIM)
+
+
+def prompt_index(config, prompt) -> int:
+    """The task index of `prompt` in a multi-task config: ValueError naming the prompts it
+    knows."""
+    prompts = config["prompts"]
+    if prompt not in prompts:
+        raise ValueError(f"the multi-task bc policy was not trained on the prompt {prompt!r} "
+                         f"(it knows {', '.join(repr(p) for p in prompts)})")
+    return prompts.index(prompt)
 
 
 def images_to_tensor(batch: np.ndarray, rays=None) -> torch.Tensor:
@@ -336,15 +390,17 @@ def make_checkpoint(model: BCNet, stats: dict, extra: dict) -> dict:
 
 
 @torch.no_grad()
-def predict(model: BCNet, stats: dict, views, state, rays=None) -> np.ndarray:
+def predict(model: BCNet, stats: dict, views, state, rays=None, task=None) -> np.ndarray:
     """(N, chunk, 7) float32 actions in the harness's units from views (list of (N, S, S, C)
     uint8), their rays (list of (N, S, S, R) float32 or None; None: no rays) and state features
-    (N, 11), un-normalised with `stats`. The model must be in eval mode (the training script and
-    Predictor both call this, so their outputs agree)."""
+    (N, 11), un-normalised with `stats`; task: (N,) task indices of a multi-task model. The
+    model must be in eval mode (the training script and Predictor both call this, so their
+    outputs agree)."""
     state = (np.asarray(state, dtype=np.float32) - stats["state_mean"]) / stats["state_std"]
     rays = rays if rays is not None else [None] * len(views)
     out = model([images_to_tensor(v, r) for v, r in zip(views, rays)],
-                torch.from_numpy(state.astype(np.float32)))
+                torch.from_numpy(state.astype(np.float32)),
+                None if task is None else torch.as_tensor(np.asarray(task, dtype=np.int64)))
     actions = out.numpy() * stats["action_std"] + stats["action_mean"]
     return actions.astype(np.float32)
 
@@ -368,12 +424,18 @@ class Predictor:
         self.model.load_state_dict(ckpt["state_dict"])
         self.model.eval()
 
-    def predict(self, views, state, rays=None) -> np.ndarray:
-        return predict(self.model, self.stats, views, state, rays)
+    def predict(self, views, state, rays=None, task=None) -> np.ndarray:
+        return predict(self.model, self.stats, views, state, rays, task)
+
+    def task_of(self, obs: dict):
+        """[index] of the observation's prompt for a multi-task model, else None."""
+        if not self.config.get("prompts"):
+            return None
+        return [prompt_index(self.config, obs.get(PROMPT_KEY))]
 
     def infer(self, obs: dict) -> np.ndarray:
         views, rays, state = observation_inputs(obs, self.config)
-        return self.predict(views, state, rays)[0]
+        return self.predict(views, state, rays, self.task_of(obs))[0]
 
     def infer_batch(self, observations, one_pass=True) -> np.ndarray:
         """(N, chunk, 7) for N observations. one_pass: one forward pass for the batch (oneDNN
@@ -387,4 +449,5 @@ class Predictor:
         rays = [None if inputs[0][1][v] is None else np.concatenate([x[1][v] for x in inputs])
                 for v in range(len(inputs[0][1]))]
         state = np.concatenate([np.asarray(x[2], dtype=np.float32).reshape(1, -1) for x in inputs])
-        return self.predict(views, state, rays)
+        tasks = [self.task_of(obs) for obs in observations]
+        return self.predict(views, state, rays, None if tasks[0] is None else sum(tasks, []))

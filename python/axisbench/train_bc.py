@@ -8,6 +8,11 @@ axisbench demonstration file.
     train_bc.py demos.hdf5 --out dp.pt --policy dp [--encoder frozen:bc.pt] [--steps N]
         [--horizon 16] [--n-action-steps 8] [--down-dims 64,128,256] [--inference-steps 10] ...
 
+Several demonstration files (of different tasks) train one multi-task BC model: their samples
+mixed in every batch, each sample's task the index of its file's task instruction in the
+checkpoint's config `prompts` (files of tasks with one instruction share it), which the server
+reads from each observation's "prompt".
+
 --policy dp trains axisbench.dp_model's Diffusion Policy with the same data loading, checkpoint
 writing and facts (dp_model.py documents the network, the training and `--encoder
 frozen:BC.pt`, whose BC checkpoint fixes the views, cues and image size); the checkpoint records
@@ -157,6 +162,42 @@ def load_demos_cached(path, config, cache_dir):
     return data
 
 
+def demo_prompt(path) -> str:
+    """The instruction of the task a demonstration file was recorded on (its env_args)."""
+    with h5py.File(path, "r") as f:
+        text = f["data"].attrs.get("env_args") if "data" in f else None
+    if isinstance(text, bytes):
+        text = text.decode("utf-8")
+    try:
+        return json.loads(text)["task"]["instruction"]
+    except (TypeError, KeyError, ValueError):
+        raise SystemExit(f"train_bc: {path}: no task instruction in data.attrs['env_args'] "
+                         f"(a multi-task model needs each file's prompt)")
+
+
+def load_training_data(paths, config, cache_dir):
+    """load_demos_cached of one file; of several (a multi-task config, "prompts"), their arrays
+    concatenated in the given order, demonstrations numbered on across files, and `task` (N,)
+    int64: each sample's index in config["prompts"] (files of tasks with one prompt share it)."""
+    parts = [load_demos_cached(p, config, cache_dir) for p in paths]
+    if not config.get("prompts"):
+        return parts[0]
+    offset, demo, task = 0, [], []
+    for path, part in zip(paths, parts):
+        demo.append(part["demo"] + offset)
+        offset += part["demos"]
+        index = config["prompts"].index(demo_prompt(path))
+        task.append(np.full(len(part["actions"]), index, dtype=np.int64))
+    n_views = len(config["views"])
+    return {"views": [np.concatenate([p["views"][i] for p in parts]) for i in range(n_views)],
+            "rays": [None if parts[0]["rays"][i] is None else
+                     np.concatenate([p["rays"][i] for p in parts]) for i in range(n_views)],
+            "state": np.concatenate([p["state"] for p in parts]),
+            "actions": np.concatenate([p["actions"] for p in parts]),
+            "demo": np.concatenate(demo), "step": np.concatenate([p["step"] for p in parts]),
+            "demos": offset, "task": np.concatenate(task)}
+
+
 def chunk_targets(actions, demo, step, chunk):
     """(N, chunk, 7): actions t .. t+chunk-1 of the same demonstration, the last one repeated."""
     n = len(actions)
@@ -223,7 +264,9 @@ def facts_path(checkpoint) -> pathlib.Path:
 def parse_args(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("demos", help="axisbench HDF5 demonstration file")
+    p.add_argument("demos", nargs="+",
+                   help="axisbench HDF5 demonstration file; several (of different tasks) train "
+                        "one multi-task model that reads the prompt (bc only)")
     p.add_argument("--out", required=True, help="checkpoint to write (.pt)")
     p.add_argument("--views", default="front,wrist",
                    help="comma-separated views: front, wrist (default both)")
@@ -337,14 +380,22 @@ def parse_args(argv=None):
     channels = [int(c) for c in args.channels.split(",")]
     if len(channels) != 4 or min(channels) < 1:
         p.error("--channels: four positive integers")
-    if not os.path.exists(args.demos):
-        p.error(f"{args.demos}: no such file")
+    for path in args.demos:
+        if not os.path.exists(path):
+            p.error(f"{path}: no such file")
+    if len(args.demos) > 1 and args.policy != "bc":
+        p.error("several demonstration files (a multi-task model): for --policy bc")
+    if len(set(map(os.path.abspath, args.demos))) != len(args.demos):
+        p.error("a demonstration file given twice")
     names = [c for c in args.cues.split(",") if c]
     if args.cue and "axis_cue" not in names:
         names.insert(0, "axis_cue")
     if len(set(names)) != len(names):
         p.error(f"--cues: a name given twice in {args.cues}")
-    cues = recorded_cues(args.demos, names)
+    cues = recorded_cues(args.demos[0], names)
+    for path in args.demos[1:]:
+        if recorded_cues(path, names) != cues:
+            p.error(f"--cues: {path} records them as other kinds than {args.demos[0]}")
     try:
         bc_model.check_cues(cues)
     except ValueError as e:
@@ -354,6 +405,9 @@ def parse_args(argv=None):
                    "encoder": args.encoder}
     if bc_model.rays_channels(args.config):
         args.config["ray_fusion"] = args.ray_fusion
+    if len(args.demos) > 1:
+        args.prompts_of = [demo_prompt(path) for path in args.demos]
+        args.config["prompts"] = sorted(set(args.prompts_of))
     if args.policy == "dp":
         try:
             args.config = dp_model.config_from_args(args, args.config)
@@ -375,6 +429,7 @@ def train_bc(args, config, data, snapshot=None):
     state = (data["state"] - stats["state_mean"]) / stats["state_std"]
     targets_t = torch.from_numpy(targets.astype(np.float32))
     state_t = torch.from_numpy(state.astype(np.float32))
+    task_t = torch.from_numpy(data["task"]) if "task" in data else None
 
     model = bc_model.BCNet(config)
     params = sum(p.numel() for p in model.parameters())
@@ -395,11 +450,17 @@ def train_bc(args, config, data, snapshot=None):
         train_s = time.monotonic() - train_start
         model.eval()
         probe_idx = np.arange(min(PROBE_SAMPLES, n))
+        if task_t is not None:  # the first sample of each task, two tasks at least
+            probe_idx = np.unique(data["task"], return_index=True)[1]
         probe_views = [v[probe_idx] for v in data["views"]]
         probe_rays = [None if r is None else r[probe_idx] for r in data["rays"]]
         probe_state = data["state"][probe_idx]
+        probe_task = None if task_t is None else data["task"][probe_idx]
         probe = {"views": probe_views, "rays": probe_rays, "state": probe_state,
-                 "actions": bc_model.predict(model, stats, probe_views, probe_state, probe_rays)}
+                 "actions": bc_model.predict(model, stats, probe_views, probe_state, probe_rays,
+                                             probe_task)}
+        if probe_task is not None:
+            probe["task"] = probe_task
         facts = {"epochs": k // steps_per_epoch if k % steps_per_epoch == 0 else
                  k / steps_per_epoch, "steps": k, "scheduled_steps": steps,
                  "final_loss": loss_value, "train_s": train_s,
@@ -420,7 +481,7 @@ def train_bc(args, config, data, snapshot=None):
             epoch_start = time.monotonic()
         idx = np.sort(order[b * args.batch_size:(b + 1) * args.batch_size])
         views = augmented_views(data, idx, args.shift, aug)
-        pred = model(views, state_t[idx])
+        pred = model(views, state_t[idx], None if task_t is None else task_t[idx])
         loss = F.mse_loss(pred, targets_t[idx])
         opt.zero_grad(set_to_none=True)
         loss.backward()
@@ -447,18 +508,22 @@ def main(argv=None):
     config = args.config
 
     t0 = time.monotonic()
-    data = load_demos_cached(args.demos, config, args.cache)
+    data = load_training_data(args.demos, config, args.cache)
     n = len(data["actions"])
     load_s = time.monotonic() - t0
     cue_names = ",".join(c["name"] for c in config["cues"])
-    print(f"train_bc: {args.policy}: {data['demos']} demos, {n} samples, views "
+    tasks = (f" of {len(config['prompts'])} tasks ({len(args.demos)} files)"
+             if config.get("prompts") else "")
+    print(f"train_bc: {args.policy}: {data['demos']} demos{tasks}, {n} samples, views "
           f"{','.join(config['views'])}{' + cues ' + cue_names if cue_names else ''}, "
           f"{config['image_size']}px, {config['encoder']} encoder"
           f"{' (frozen: ' + args.encoder_path + ')' if args.encoder_source else ''}, loaded in "
           f"{load_s:.1f} s", flush=True)
 
     def provenance(facts):
-        info = {"policy": args.policy, "demos_file": os.path.abspath(args.demos),
+        info = {"policy": args.policy,
+                "demos_file": (os.path.abspath(args.demos[0]) if len(args.demos) == 1
+                               else [os.path.abspath(d) for d in args.demos]),
                 "demos": data["demos"], "samples": n, "batch_size": args.batch_size,
                 "lr": args.lr, "weight_decay": args.weight_decay, "shift": args.shift,
                 "seed": args.seed, **facts,

@@ -580,3 +580,91 @@ def test_fused_augmentation_gives_the_per_sample_shift_bit_for_bit(rays):
     shifted = train_bc.augmented_views(data, idx, 4, torch.Generator().manual_seed(9))[0]
     assert not torch.equal(shifted, bc_model.images_to_tensor(views[0][idx], ray_arrays[0][idx]
                                                               if rays else None))
+
+
+@pytest.fixture(scope="module")
+def trained_multitask(tmp_path_factory, trained):
+    """(demo files, checkpoint): one model on pick_up_bowl's demos and open_drawer's, reading
+    the prompt (two files: a multi-task model), both views, a chunk of 2."""
+    tmp = tmp_path_factory.mktemp("bc_multitask")
+    drawer = tmp / "drawer.hdf5"
+    run([BINARY, "demo", "--task", ROOT / "tasks" / "open_drawer.json", "--episodes", 1,
+         "--seed", 4, "--workers", 1, "--out", drawer])
+    ckpt = tmp / "multitask.pt"
+    proc = run([PY, SCRIPTS / "train_bc.py", trained[0], drawer, "--out", ckpt, "--chunk", 2,
+                "--steps", 6, "--image-size", IMAGE_SIZE, "--batch-size", 16, "--seed", 1])
+    assert "of 2 tasks (2 files)" in proc.stdout
+    return [trained[0], drawer], ckpt
+
+
+def task_instruction(name):
+    return json.loads((ROOT / "tasks" / f"{name}.json").read_text())["instruction"]
+
+
+def test_a_multitask_model_answers_each_prompt_with_its_tasks_actions(trained_multitask):
+    """Two prompts in one batch: the same observation gets each task's own answer (different
+    ones), each as that prompt alone gives it (float32 rounding, the batch summed in another
+    order); the training probe (the first sample of each task) reloads bit for bit; a prompt
+    the model was not trained on is refused, naming the ones it knows."""
+    import h5py
+    files, ckpt = trained_multitask
+    predictor = bc_model.Predictor(ckpt)
+    prompts = sorted([task_instruction("pick_up_bowl"), task_instruction("open_drawer")])
+    assert predictor.config["prompts"] == prompts
+    probe = predictor.checkpoint["probe"]
+    assert sorted(probe["task"].tolist()) == [0, 1]
+    assert np.array_equal(predictor.predict(probe["views"], probe["state"], probe["rays"],
+                                            probe["task"]), probe["actions"])
+    with h5py.File(files[0], "r") as f:
+        obs = demo_observation(f["data/demo_0/obs"], 5)
+    batch = [dict(obs, prompt=prompts[0]), dict(obs, prompt=prompts[1]),
+             dict(obs, prompt=prompts[0])]
+    together = predictor.infer_batch(batch)
+    alone = np.stack([predictor.infer(m) for m in batch])
+    ACTION_TOLERANCE = 1e-6  # float32 rounding of a batched forward pass, no more
+    assert np.max(np.abs(together - alone)) <= ACTION_TOLERANCE
+    assert np.array_equal(alone[0], alone[2])
+    assert np.max(np.abs(alone[0] - alone[1])) > 1e-4  # the prompt changes the answer
+    with pytest.raises(ValueError, match="not trained on the prompt 'open the fridge'.*knows"):
+        predictor.infer(dict(obs, prompt="open the fridge"))
+    with pytest.raises(ValueError, match="not trained on the prompt None"):
+        predictor.infer(obs)
+
+
+def test_a_served_multitask_model_answers_a_batch_of_two_prompts(trained_multitask):
+    """Through the real server (--max-batch): a batched request holding both prompts is
+    answered per entry as the model answers each prompt in process, and an unknown prompt fails
+    the request with a text frame that names it."""
+    import asyncio
+    import h5py
+    import websockets
+    from axisbench import protocol
+    files, ckpt = trained_multitask
+    predictor = bc_model.Predictor(ckpt)
+    with h5py.File(files[1], "r") as f:
+        obs = demo_observation_without_cues(f["data/demo_0/obs"], 3)
+    prompts = predictor.config["prompts"]
+    batch = [dict(obs, prompt=p) for p in prompts]
+
+    async def ask(url, message):
+        async with websockets.connect(url, max_size=None, compression=None) as ws:
+            await asyncio.wait_for(ws.recv(), 30)
+            await ws.send(protocol.packb(message))
+            frame = await asyncio.wait_for(ws.recv(), 30)
+            return frame if isinstance(frame, str) else protocol.unpackb(frame)
+
+    with policy_server("--policy", "bc", "--checkpoint", ckpt, "--max-batch", 4) as url:
+        reply = asyncio.run(ask(url, {"batch": batch}))
+        bad = asyncio.run(ask(url, dict(obs, prompt="open the fridge")))
+    got = np.stack([np.asarray(r["actions"]) for r in reply["batch"]])
+    np.testing.assert_allclose(got, predictor.infer_batch(batch), atol=1e-6)
+    assert np.max(np.abs(got[0] - got[1])) > 1e-4
+    assert isinstance(bad, str) and "open the fridge" in bad
+
+
+def demo_observation_without_cues(obs, t):
+    """demo_observation of a file recorded without cues: the views and the state only."""
+    return {"observation/image": obs["agentview_rgb"][t],
+            "observation/wrist_image": obs["eye_in_hand_rgb"][t],
+            "observation/state": np.concatenate([obs["ee_pos"][t], obs["ee_ori"][t],
+                                                 obs["gripper_states"][t]]).astype(np.float32)}

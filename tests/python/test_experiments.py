@@ -75,8 +75,10 @@ def test_study_runs_quick_and_summarises_every_variant(study, quick_runs):
     for e in spec.get("evals", []):
         ev = summary["evals"][e["name"]]
         wanted = e.get("variants", [v["name"] for v in spec["variants"]])
-        if "tasks" in spec:  # each variant once per task
-            wanted = [f"{t}-{v}" for t in spec["tasks"] for v in wanted]
+        if "tasks" in spec:  # each variant once per task (a crossed name: that task's only)
+            crossed = {f"{t}-{v['name']}" for t in spec["tasks"] for v in spec["variants"]}
+            wanted = [x for v in wanted for x in
+                      ([v] if v in crossed else [f"{t}-{v}" for t in spec["tasks"]])]
         assert sorted(ev["variants"]) == sorted(wanted)
         for name, entry in ev["variants"].items():
             assert entry["label"] in md
@@ -281,7 +283,9 @@ def test_task_study_summarises_each_task_with_the_expert_beside_it(study, quick_
     bases = [v["name"] for v in spec["variants"]]
     for e in spec.get("evals", []):
         tasks = summary["evals"][e["name"]]["tasks"]
-        assert list(tasks) == list(spec["tasks"])
+        evaluated = summary["evals"][e["name"]]["variants"]
+        assert list(tasks) == [t for t in spec["tasks"]
+                               if any(n.startswith(f"{t}-") for n in evaluated)]
         assert f"tasks_{e['name']}.png" in summary["figures"]
         for t, entry in tasks.items():
             assert list(entry["variants"]) == bases
@@ -294,22 +298,30 @@ def test_task_study_summarises_each_task_with_the_expert_beside_it(study, quick_
             settings = spec["tasks"][t]
             for b in bases:
                 v = summary["variants"][f"{t}-{b}"]
-                kept = without(settings["train"], spec["quick"].get("train", {}))
-                assert kept and holds(v["train"], kept), (t, b, v["train"])
-                assert v["sweep"]["replan_steps"] == settings["sweep"]["replan_steps"]
+                kept = without(settings.get("train", {}), spec["quick"].get("train", {}))
+                assert (kept or not settings.get("train")) and holds(v["train"], kept), \
+                    (t, b, v["train"])
+                own = next(x for x in spec["variants"] if x["name"] == b).get("sweep", {})
+                assert v["sweep"]["replan_steps"] == own.get(
+                    "replan_steps", settings.get("sweep", {}).get("replan_steps"))
             # the settings cell names the learner and its training length
             text = tables.settings_text(entry["settings"])
             assert f"| {entry['label']} | {text} |" in md
             first = summary["variants"][f"{t}-{bases[0]}"]["train"]
             if first.get("policy") == "dp":
                 assert f"Diffusion Policy, {first['steps']} gradient steps" in text
+            elif len({summary["variants"][f"{t}-{b}"]["train"].get("steps") for b in bases}) > 1:
+                assert "gradient steps per variant" in text  # a learning curve's columns
             else:
-                assert "epochs" in text and f"chunk {entry['settings']['chunk']}" in text
+                assert ("epochs" in text or "gradient steps" in text) and \
+                    f"chunk {entry['settings']['chunk']}" in text
             base_rate = entry["variants"][bases[0]]["overall"]["success_rate"]
             assert entry["baseline_near_zero"] == (base_rate <= read.NEAR_ZERO_RATE)
             note = f"**{entry['label']}: no evidence for or against the cue.**"
-            assert (note in md) == entry["baseline_near_zero"]
-            if entry["baseline_near_zero"]:  # the expert's rate stated in the same note
+            cues = {tuple(summary["variants"][f"{t}-{b}"]["cues"]) for b in bases}
+            assert entry["compares_cues"] == (len(cues) > 1)
+            assert (note in md) == (entry["baseline_near_zero"] and entry["compares_cues"])
+            if note in md:  # the expert's rate stated in the same note
                 line = next(l for l in md.splitlines() if note in l)
                 assert tables.cell(entry["expert"]) in line
 
@@ -607,3 +619,25 @@ def test_bc_snapshots_of_one_run_are_evaluated_as_variants(tmp_path):
                            BINARY], capture_output=True, text=True, timeout=60,
                           env={**os.environ, "AXISBENCH_ROOT": str(ROOT)})
     assert proc.returncode == 2 and "'pick_up_bowl_lift-s5' trains 5 steps, not 7" in proc.stderr
+
+
+def test_a_multitask_variant_trains_one_model_on_every_tasks_data(quick_runs, tmp_path):
+    """reference_multitask --quick: one training stage for the ten tasks (train_bc.py given all
+    ten files, a model that knows each prompt), each evaluated task served that one model; a
+    task with its own training settings is refused beside a multi-task variant."""
+    out, cache, _ = quick_run_of(quick_runs, "reference_multitask")
+    spec = json.loads((ROOT / "experiments" / "reference_multitask.json").read_text())
+    stages = json.loads((out / "stages.json").read_text())
+    models = [s for s in stages if s["kind"] == "models"]
+    assert [s["name"] for s in models] == ["train mt_s30000 (multi-task, 10 datasets) seed 0"]
+    log = (cache / "models" / models[0]["key"] / "log.txt").read_text()
+    assert f"of {len(spec['tasks'])} tasks (10 files)" in log
+    served = {json.loads(p.read_text())["meta"]["model"] for p in (cache / "runs").glob("*/done.json")}
+    assert served == {models[0]["key"]}
+    spec["tasks"]["close_pot"]["train"] = {"epochs": 3}
+    study = tmp_path / "mt.json"
+    study.write_text(json.dumps(spec))
+    proc = subprocess.run(["/usr/bin/python3", str(RUN), str(study), "--dry-run", "--binary",
+                           BINARY], capture_output=True, text=True, timeout=60,
+                          env={**os.environ, "AXISBENCH_ROOT": str(ROOT)})
+    assert proc.returncode == 2 and "tasks.close_pot.train: one model for every task" in proc.stderr

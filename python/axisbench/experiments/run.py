@@ -138,10 +138,16 @@ class Runner:
             self.datasets[name] = self.add("demos", f"demos {name} ({recipe['episodes']} episodes)",
                                            k, self.make_demos, {"dataset": name, "recipe": recipe})
         self.snapshot_steps = {}  # (variant, seed) -> the step of the snapshot it evaluates
+        shared = {}  # (base variant, seed) -> a multi-task variant's one model stage
         for v in st["variants"]:
             for seed in st["seeds"]:
                 ds = self.datasets[v["dataset"]]
                 if "snapshot_of" in v:
+                    continue
+                if v.get("multitask"):
+                    if (v["base"], seed) not in shared:
+                        shared[(v["base"], seed)] = self.plan_multitask(v, seed)
+                    self.models[(v["name"], seed)] = shared[(v["base"], seed)]
                     continue
                 if v["train"].get("policy", "bc") == "dp":
                     self.models[(v["name"], seed)] = self.plan_dp(v, seed, ds)
@@ -207,6 +213,17 @@ class Runner:
                     {"variant": base, "label": first["variant_label"], "seed": seed,
                      "routes": routes, "policy": first["train"].get("policy", "bc")})
 
+    def plan_multitask(self, v, seed):
+        """A multi-task variant's one model: every task's dataset (each once, in task order),
+        the variant's settings (the same for every task: study.py refuses per-task ones)."""
+        keys = list(dict.fromkeys(self.datasets[x["dataset"]].key for x in self.study["variants"]
+                                  if x.get("base") == v["base"]))
+        k = study_mod.key("model", keys, v["views"], v["cues"], v["train"], seed,
+                          self.train_digest, "multitask")
+        return self.add("models", f"train {v['base']} (multi-task, {len(keys)} datasets) seed "
+                        f"{seed}", k, self.train,
+                        {"variant": v["name"], "seed": seed, "datasets": keys})
+
     def plan_dp(self, v, seed, ds):
         """A Diffusion Policy's stage; with frozen_encoder, first the BC model whose encoders it
         freezes (keyed as a BC variant with those settings would be, so it is shared)."""
@@ -252,9 +269,11 @@ class Runner:
 
     def train(self, stage):
         v = next(x for x in self.study["variants"] if x["name"] == stage.meta["variant"])
-        demos = self.datasets[v["dataset"]].dir / "demos.hdf5"
+        by_key = {d.key: d for d in self.datasets.values()}
+        demos = [by_key[k].dir / "demos.hdf5"
+                 for k in stage.meta.get("datasets", [self.datasets[v["dataset"]].key])]
         out = stage.dir / "model.pt"
-        cmd = [PY, ROOT / "scripts/train_bc.py", demos, "--out", out, "--seed", stage.meta["seed"],
+        cmd = [PY, ROOT / "scripts/train_bc.py", *demos, "--out", out, "--seed", stage.meta["seed"],
                "--views", ",".join(v["views"]), "--cache", self.cache / "preprocessed"]
         if v["cues"]:
             cmd += ["--cues", ",".join(v["cues"])]

@@ -35,7 +35,7 @@ DP_TRAIN_KEYS = {"policy", "warmup", "horizon", "n_action_steps", "obs_stride",
                  "down_dims", "train_timesteps", "inference_steps", "frozen_encoder"}
 FROZEN_ENCODER_KEYS = TRAIN_KEYS - {"snapshots", "snapshot_of"}
 POLICIES = ("bc", "dp")
-VARIANT_KEYS = {"name", "label", "dataset", "views", "cues", "train", "sweep"}
+VARIANT_KEYS = {"name", "label", "dataset", "views", "cues", "train", "sweep", "multitask"}
 EVAL_KEYS = {"name", "label", "sweep", "overrides", "variants"}
 REFERENCE_KEYS = {"name", "label", "server", "privileged", "evals", "task"}
 QUICK_KEYS = {"datasets", "train", "seeds", "sweep", "suite"}
@@ -149,6 +149,7 @@ def load_study(path, quick=False, only_tasks=None):
         raise StudyError(f"{w}: variants: expected a non-empty list")
     for i, v in enumerate(study["variants"]):
         _check_keys(v, VARIANT_KEYS, f"{w}: variants[{i}]", required=("name",))
+        _check_multitask(study, v, f"{w}: variants[{i}]")
     base_names = _names(study["variants"], f"{w}: variants")
     if "tasks" in study:
         study["variants"] = _cross_tasks(study, w)
@@ -342,6 +343,26 @@ def _check_policy(train, where, quick, quick_train):
                 frozen, {k: v for k, v in quick_train.items() if k in FROZEN_ENCODER_KEYS})
 
 
+def _check_multitask(study, v, where):
+    """`multitask: true`: one BC model for all of the study's tasks, trained on all their
+    datasets and reading the prompt (train_bc.py with several files), evaluated on each task.
+    It needs `tasks`, none of which may set its own training settings (one model has one)."""
+    if "multitask" not in v:
+        return
+    if not isinstance(v["multitask"], bool):
+        raise StudyError(f"{where}.multitask: true or false")
+    if not v["multitask"]:
+        return
+    if "tasks" not in study:
+        raise StudyError(f"{where}.multitask: a multi-task variant needs the study's tasks")
+    for t, spec in study["tasks"].items():
+        if isinstance(spec, dict) and spec.get("train"):
+            raise StudyError(f"{where}.multitask: tasks.{t}.train: one model for every task "
+                             f"has one training setting (set it on the variant)")
+    if v.get("train", {}).get("policy", study["train"].get("policy", "bc")) != "bc":
+        raise StudyError(f"{where}.multitask: a multi-task model is a bc policy")
+
+
 def _check_snapshots(study, w, quick):
     """Each `snapshots` list holds step counts below the variant's integer `steps` (with --quick,
     whose patch shortens the training, the runner drops those past it). Each `snapshot_of` names
@@ -370,8 +391,8 @@ def _check_snapshots(study, w, quick):
         if target is None or "snapshot_of" in target["train"] or \
                 target["train"].get("policy", "bc") != v["train"].get("policy", "bc"):
             raise StudyError(f"{where}: no variant '{of}' of this policy that trains itself")
-        if (target["views"], target["cues"], target["dataset"]) != \
-                (v["views"], v["cues"], v["dataset"]):
+        if (target["views"], target["cues"], target["dataset"], target.get("multitask")) != \
+                (v["views"], v["cues"], v["dataset"], v.get("multitask")):
             raise StudyError(f"{where}: '{of}' has other views, cues or data")
         step, last = v["train"].get("steps"), target["train"].get("steps")
         if not isinstance(step, int) or not isinstance(last, int):

@@ -78,8 +78,9 @@ class LearnedPolicy(BasePolicy):
             raise SystemExit(f"serve_policy: --policy {self.name}: {e}") from None
         # Named as paths.portable names them: the metadata travels into scorecards.
         self.checkpoint_file = portable(args.checkpoint)
-        demos = loaded.checkpoint.get("train", {}).get("demos_file")
-        self.demos_file = portable(demos) if demos else ""
+        demos = loaded.checkpoint.get("train", {}).get("demos_file")  # a list: multi-task
+        self.demos_file = ([portable(d) for d in demos] if isinstance(demos, list) else
+                           portable(demos) if demos else "")
         return module, loaded
 
     def metadata(self):

@@ -310,16 +310,22 @@ def task_results(st, e, ev, groups, expert):
             continue
         base = next(iter(variants))
         rate = {b: x["overall"]["success_rate"] for b, x in variants.items()}
+        of_task = [v for v in st["variants"] if v["name"] in
+                   {x["variant"] for x in variants.values()}]
+        lengths = {v["train"].get("steps") for v in of_task}
         out[t] = {"label": spec["label"], "dataset": spec["dataset"], "note": spec["note"],
                   "settings": {"demos": st["datasets"][spec["dataset"]]["episodes"],
                                "policy": first["train"].get("policy", "bc"),
-                               "steps": first["train"].get("steps"),
+                               "steps": (first["train"].get("steps") if len(lengths) == 1
+                                         else "per variant"),
                                "epochs": first["train"].get("epochs"),
                                "chunk": first["train"].get("chunk", 1),
                                "replan_steps": sweep.get("replan_steps"),
                                "max_steps": sweep.get("max_steps")},
                   "expert": expert.get(spec["dataset"], {}), "variants": variants,
                   "baseline": base,
+                  # a comparison of cues (not of, say, training lengths): the near-zero note
+                  "compares_cues": len({tuple(v["cues"]) for v in of_task}) > 1,
                   "difference_pp": {b: 100 * (rate[b] - rate[base]) for b in variants if b != base},
                   "baseline_near_zero": variants[base]["overall"]["episodes"] > 0 and
                   rate[base] <= NEAR_ZERO_RATE}

@@ -137,8 +137,14 @@ def settings_text(x):
         replan = "the policy's chunk" if not x["replan_steps"] else x["replan_steps"]
         return (f"{x['demos']} demos, Diffusion Policy, {x['steps']} gradient steps, "
                 f"replan {replan}, {steps} max steps")
-    return (f"{x['demos']} demos, {x['epochs'] if x['epochs'] is not None else 'default'} epochs, "
-            f"chunk {x['chunk']}, replan {x['replan_steps']}, {steps} max steps")
+    if x.get("steps") == "per variant":
+        length = "gradient steps per variant"
+    elif x.get("steps") is not None:
+        length = f"{x['steps']} gradient steps"
+    else:
+        length = f"{x['epochs'] if x['epochs'] is not None else 'default'} epochs"
+    return (f"{x['demos']} demos, {length}, chunk {x['chunk']}, replan {x['replan_steps']}, "
+            f"{steps} max steps")
 
 
 def task_markdown(e, ev, st):
@@ -161,7 +167,7 @@ def task_markdown(e, ev, st):
         md += ["", f"Difference from {labels[bases[0]]} (pooled, percentage points): " + "; ".join(
             f"{t['label']}: " + ", ".join(f"{labels[b]} {d:+.1f}" for b, d in t["difference_pp"].items())
             for t in tasks.values()) + "."]
-    near = [t for t in tasks.values() if t["baseline_near_zero"]]
+    near = [t for t in tasks.values() if t["baseline_near_zero"] and t.get("compares_cues", True)]
     if near:
         md += [""]
         for t in near:
