@@ -668,3 +668,72 @@ def demo_observation_without_cues(obs, t):
             "observation/wrist_image": obs["eye_in_hand_rgb"][t],
             "observation/state": np.concatenate([obs["ee_pos"][t], obs["ee_ori"][t],
                                                  obs["gripper_states"][t]]).astype(np.float32)}
+
+
+def test_temporal_ensemble_is_the_weighted_mean_of_the_chunks_for_each_step():
+    """ACT's rule by hand: at step t, every stored chunk that covers t, weights exp(-m i) with
+    i = 0 the oldest; chunks that ended are dropped."""
+    from axisbench.serve.bc import TemporalEnsemble
+    ens, stream = TemporalEnsemble(0.5), {}
+    chunks = [np.arange(6, dtype=np.float32).reshape(3, 2) + 10 * q for q in range(4)]
+    got = [ens.action(stream, q, chunks[q]) for q in range(4)]
+    assert np.array_equal(got[0], chunks[0][0])
+    w = np.exp(-0.5 * np.arange(3))
+    c = [x.astype(np.float64) for x in chunks]
+    want3 = (w[0] * c[1][2] + w[1] * c[2][1] + w[2] * c[3][0]) / w.sum()
+    np.testing.assert_allclose(got[3], want3, rtol=0, atol=1e-12)
+    assert [q for q, _ in stream["chunks"]] == [1, 2, 3]  # chunk 0 covers steps 0-2 only
+    plain = TemporalEnsemble(0.0).action({"chunks": [(0, chunks[0])]}, 1, chunks[1])
+    np.testing.assert_allclose(plain, (chunks[0][1] + chunks[1][0]) / 2)
+    with pytest.raises(ValueError):
+        TemporalEnsemble(-1)
+
+
+def test_a_served_temporal_ensemble_answers_as_in_process_and_resets_between_episodes(trained):
+    """Through the real server (--temporal-ensemble 0.3): two episodes on one connection, then
+    the first again, each step's reply the ensemble of the checkpoint's chunks computed here
+    from the Predictor; a new episode (step 0) starts from its own chunk alone, the episodes
+    keyed by observation/episode do not mix, and an observation without a step is refused."""
+    import asyncio
+    import h5py
+    import websockets
+    from axisbench import protocol
+    from axisbench.serve.bc import TemporalEnsemble
+    demos, ckpt = trained
+    predictor = bc_model.Predictor(ckpt)
+    with h5py.File(demos, "r") as f:
+        frames = [demo_observation(f["data/demo_0/obs"], t) for t in range(6)]
+    # episode 7 steps 0-3, episode 8 steps 0-1 interleaved, then episode 7 again from step 0
+    plan = [(7, 0), (7, 1), (8, 0), (7, 2), (8, 1), (7, 3), (7, 0), (7, 1)]
+    messages = [dict(frames[(e + s) % 6], **{"observation/step": np.int64(s),
+                                            "observation/episode": np.int64(e)})
+                for e, s in plan]
+    ens, streams_here, want = TemporalEnsemble(0.3), {}, []
+    for (e, s), m in zip(plan, messages):
+        stream = streams_here.setdefault(e, {})
+        if s == 0:
+            stream.clear()
+        want.append(ens.action(stream, s, predictor.infer(m)))
+
+    async def ask(url):
+        async with websockets.connect(url, max_size=None, compression=None) as ws:
+            meta = protocol.unpackb(await asyncio.wait_for(ws.recv(), 30))
+            replies = []
+            for m in messages + [frames[0]]:
+                await ws.send(protocol.packb(m))
+                frame = await asyncio.wait_for(ws.recv(), 30)
+                replies.append(frame if isinstance(frame, str) else protocol.unpackb(frame))
+            return meta, replies
+
+    with policy_server("--policy", "bc", "--checkpoint", ckpt, "--temporal-ensemble", 0.3) as url:
+        meta, replies = asyncio.run(ask(url))
+    assert meta["action_horizon"] == 1 and meta["temporal_ensemble"] == 0.3
+    got = [np.asarray(r["actions"]) for r in replies[:-1]]
+    assert all(g.shape == (bc_model.ACTION_DIM,) for g in got)
+    ACTION_TOLERANCE = 1e-6  # float32 on the wire
+    for g, w in zip(got, want):
+        np.testing.assert_allclose(g, w, rtol=0, atol=ACTION_TOLERANCE)
+    chunk0 = predictor.infer(messages[6])  # the second start of episode 7: its own chunk only
+    np.testing.assert_allclose(got[6], chunk0[0], rtol=0, atol=ACTION_TOLERANCE)
+    assert np.max(np.abs(got[1] - predictor.infer(messages[1])[0])) > 1e-6  # an ensemble
+    assert isinstance(replies[-1], str) and "observation/step" in replies[-1]

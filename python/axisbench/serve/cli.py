@@ -34,6 +34,10 @@ def parse_args(argv=None):
                    help="bc, dp: answer a batch with one forward pass per entry, so every answer "
                         "is bit for bit the unbatched one (one pass for the batch is faster, and "
                         "may differ in the last float32 bits)")
+    p.add_argument("--temporal-ensemble", type=float, default=None, metavar="M",
+                   help="bc: reply with one action a step, the weighted mean of every chunk "
+                        "predicted for it (ACT's temporal ensembling, weights exp(-M i), i = 0 "
+                        "the oldest; ACT's M = 0.01); needs a chunked checkpoint")
     p.add_argument("--action-dim", type=int, default=7)
     p.add_argument("--chunk", type=int, default=None,
                    help="reply with H actions, shape (H, action_dim); default one, (action_dim,)")
@@ -71,6 +75,9 @@ def parse_args(argv=None):
         p.error("--max-batch must be at least 1")
     if args.latency_ms < 0:
         p.error("--latency-ms must not be negative")
+    if args.temporal_ensemble is not None and (args.policy != "bc" or
+                                               not args.temporal_ensemble >= 0):
+        p.error("--temporal-ensemble M: for --policy bc, M >= 0")
     if args.route and (args.policy not in ("bc", "dp") or args.checkpoint is not None):
         p.error("--route serves bc or dp checkpoints, one per task, instead of --checkpoint")
     return args

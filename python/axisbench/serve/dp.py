@@ -1,10 +1,8 @@
 """The Diffusion Policy (--policy dp), which keeps each episode's previous observation."""
 
-import asyncio
-import weakref
-
 import numpy as np
 
+from axisbench.serve import streams
 from axisbench.serve.policy import LearnedPolicy
 
 
@@ -15,9 +13,8 @@ class DPPolicy(LearnedPolicy):
     replan_steps 0 or 8; the checkpoint pairs frames that far apart).
 
     Observation horizon 2: the server keeps each stream's previous observation features (a
-    stream is one episode: per connection, per position in a batched request, or per value of
-    an optional integer key "observation/episode" where the client sends one). A stream's first
-    query repeats its observation. The harness sends no reset over the wire, so a new episode is
+    stream is one episode: streams.EpisodeStreams). A stream's first query repeats its
+    observation. The harness sends no reset over the wire, so a new episode is
     seen by: the optional integer key "observation/step" being 0 (or not after the previous
     one); else the TCP standing at the training demonstrations' start pose (within
     DP_START_TOLERANCE_M of it: every episode starts there, and a robot that has not left it
@@ -25,11 +22,8 @@ class DPPolicy(LearnedPolicy):
     previous query's."""
 
     name = "dp"
-    STEP_KEY = "observation/step"
-    EPISODE_KEY = "observation/episode"
     DP_START_TOLERANCE_M = 0.002
     DP_MAX_TRAVEL_M = 0.5
-    MAX_STREAMS = 4096  # streams keyed by "observation/episode" kept, the oldest dropped
     MODULE, PREDICTOR = "dp_model", "DPPredictor"
     INFERENCE = "preprocessing + sampler"
 
@@ -39,9 +33,7 @@ class DPPolicy(LearnedPolicy):
         stats = self.predictor.stats
         self.start_tcp = stats.get("start_tcp")
         self.start_tolerance = self.DP_START_TOLERANCE_M + float(stats.get("start_spread", 0.0))
-        self.by_connection = weakref.WeakKeyDictionary()  # asyncio task -> {position: stream}
-        self.by_episode = {}
-        self.local = {}
+        self.streams = streams.EpisodeStreams()
         self.new_episodes = 0
 
     def metadata(self):
@@ -49,34 +41,18 @@ class DPPolicy(LearnedPolicy):
         meta["dp_config"] = self.predictor.config
         meta["cues"] = [c["name"] for c in
                         self.model.bc_model.config_cues(self.predictor.config)]
-        meta["optional_keys"] = [self.STEP_KEY, self.EPISODE_KEY]
+        meta["optional_keys"] = [streams.STEP_KEY, streams.EPISODE_KEY]
         return meta
 
     def reset(self):
-        self.by_connection.clear()
-        self.by_episode.clear()
-        self.local.clear()
-
-    def _stream(self, obs, position):
-        """The history of the stream `obs` belongs to (a dict, empty when new)."""
-        if self.EPISODE_KEY in obs:
-            key = int(np.asarray(obs[self.EPISODE_KEY]).reshape(-1)[0])
-            if key not in self.by_episode and len(self.by_episode) >= self.MAX_STREAMS:
-                self.by_episode.pop(next(iter(self.by_episode)))
-            return self.by_episode.setdefault(key, {})
-        try:
-            task = asyncio.current_task()  # the connection's handler
-        except RuntimeError:  # called outside an event loop (tools, tests)
-            task = None
-        streams = self.local if task is None else self.by_connection.setdefault(task, {})
-        return streams.setdefault(position, {})
+        self.streams.clear()
 
     def _new_episode(self, obs, stream, tcp):
         if "frame" not in stream:
             return True
-        if self.STEP_KEY in obs:
-            step = int(np.asarray(obs[self.STEP_KEY]).reshape(-1)[0])
-            return step == 0 or step <= stream.get("step", -1)
+        by_step = streams.new_episode_by_step(obs, stream)
+        if by_step is not None:
+            return by_step
         if self.start_tcp is not None and \
                 np.linalg.norm(tcp - self.start_tcp) <= self.start_tolerance:
             return True
@@ -97,7 +73,7 @@ class DPPolicy(LearnedPolicy):
         for position, obs in enumerate(obs_list, start=first_position):
             frame = self.predictor.frame(obs)
             tcp = np.asarray(obs[self.model.bc_model.STATE_KEY], np.float64).reshape(-1)[:3]
-            stream = self._stream(obs, position)
+            stream = self.streams.stream(obs, position)
             if self._new_episode(obs, stream, tcp):
                 stream.clear()
                 stream.update(frame=frame, queries=0)
@@ -106,8 +82,8 @@ class DPPolicy(LearnedPolicy):
             cur.append(frame)
             queries.append(stream["queries"])
             stream.update(frame=frame, tcp=tcp, queries=stream["queries"] + 1)
-            if self.STEP_KEY in obs:
-                stream["step"] = int(np.asarray(obs[self.STEP_KEY]).reshape(-1)[0])
+            if streams.step_of(obs) is not None:
+                stream["step"] = streams.step_of(obs)
         actions = self.predictor.predict(prev, cur, queries)[:, :self.chunk]
         return [{"actions": a} for a in actions]
 
