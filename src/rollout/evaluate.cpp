@@ -280,7 +280,6 @@ WorkerResult RunWorker(const EvalOptions& o, const EpisodePlan& plan, const std:
     AppendEpisode(o.out, record);
     ++r.ran;
     r.errors += !s.error.empty();
-    if (s.error.empty()) consecutive_errors = 0;
   };
 
   int active = 0;
@@ -290,12 +289,14 @@ WorkerResult RunWorker(const EvalOptions& o, const EpisodePlan& plan, const std:
   while (active > 0) {
     for (Group& g : groups) {
       if (!g.asked.empty()) {
-        // The answers, each to its episode. A request that ended episodes in an error counts
-        // once towards the worker's limit, however many episodes it held.
+        // The answers, each to its episode. The worker's breaker counts requests in which every
+        // entry failed (a transport failure fails them all), and any entry answered well resets
+        // it: a bad entry fails its own episode alone, however often it comes.
         std::vector<policy::BatchReply> replies;
         Timed(timing.collect_s, [&] { replies = g.policy->Collect(); });
         const double ms = std::chrono::duration<double, std::milli>(Clock::now() - g.sent).count();
         std::string last_error;
+        bool healthy = false;
         for (size_t i = 0; i < g.asked.size(); ++i) {
           Episode& e = *g.asked[i]->episode;
           if (replies[i].error.empty()) {
@@ -303,13 +304,21 @@ WorkerResult RunWorker(const EvalOptions& o, const EpisodePlan& plan, const std:
           } else {
             e.Fail(replies[i].error);
           }
-          if (e.ended() && !e.stats().error.empty()) last_error = e.stats().error;
+          // Delivering ends an episode only when its actions are bad (NaN, none).
+          if (e.ended()) {
+            last_error = e.stats().error;
+          } else {
+            healthy = true;
+          }
         }
         g.asked.clear();
-        if (!last_error.empty() && ++consecutive_errors >= o.max_consecutive_errors) {
+        if (healthy) {
+          consecutive_errors = 0;
+        } else if (++consecutive_errors >= o.max_consecutive_errors) {
           r.stopped = true;
           r.reason = std::to_string(consecutive_errors) +
-                     (batched ? " policy requests in a row ended episodes in an error (last: "
+                     (batched ? " policy requests in a row failed for every episode they held "
+                                "(last: "
                               : " episodes in a row ended in an error (last: ") +
                      last_error + ")";
           for (auto& slot : g.slots) {

@@ -109,3 +109,49 @@ def test_a_bad_batched_reply_fails_exactly_its_episodes(tmp_path, sweep, fault, 
     rerun = records(out)
     assert all(rerun[i][0] and rerun[i][3] is None for i in failed), rerun
 
+
+
+def fault_log_episodes(path):
+    """The episodes the server's injected faults hit (its --fault-log), in order."""
+    return [e for line in path.read_text().splitlines() if line
+            for e in json.loads(line)["episodes"]]
+
+
+# Every second request from the first gets a NaN (batched: in its first entry), six requests in
+# all. Each is one episode's error and no more: a healthy reply comes between any two of them.
+# (The rule before counted each such request towards the worker's limit and reset the count only
+# when a clean episode ended, so the third stopped the worker, and every rerun stopped again.)
+@pytest.mark.parametrize("batch,fault", [("8", "entry-nan"), ("1", "nan")])
+def test_a_bad_entry_in_every_other_request_fails_its_episode_alone(tmp_path, sweep, batch, fault):
+    out, log = tmp_path / "run", tmp_path / "faults.jsonl"
+    with server(*ORACLE, "--max-batch", "8", "--fault", fault, "--fault-entry", "0",
+                "--fault-every", "2", "--fault-count", "6", "--fault-log", str(log)) as url:
+        code, err = run_eval(sweep, out, url, "--batch", batch)
+    assert code == 0, err  # the whole sweep, in one go
+    recs = records(out)
+    assert len(recs) == 12
+    poisoned = fault_log_episodes(log)
+    assert len(poisoned) == 6 and len(set(poisoned)) == 6, poisoned
+    failed = {i for i, r in recs.items() if r[3] is not None}
+    assert failed == set(poisoned), (failed, poisoned)
+    assert all("NaN in actions[0][0]" in recs[i][3] for i in failed), recs
+    assert all(r[0] for i, r in recs.items() if i not in failed), recs
+
+
+# A server that fails every entry of every request (each entry's actions NaN, or a reply of the
+# wrong length, which fails the whole request) stops the worker at its third request: groups of
+# two, so six episodes are recorded, all errors.
+@pytest.mark.parametrize("fault,message", [
+    ("nan", "NaN in actions[0][0]"),
+    ("batch-short", "policy reply: \"batch\" has 1 replies for 2 observations"),
+])
+def test_a_server_that_fails_every_entry_stops_the_worker(tmp_path, sweep, fault, message):
+    out = tmp_path / "run"
+    with server(*ORACLE, "--max-batch", "2", "--fault", fault) as url:
+        code, err = run_eval(sweep, out, url, "--batch", "2")
+    assert code == 1, err
+    assert err[-1].startswith("axisbench: error: eval stopped early: worker 0: 3 policy requests "
+                              "in a row failed for every episode they held (last: "), err
+    assert message in err[-1] and "rerun with the same --out" in err[-1], err
+    recs = records(out)
+    assert len(recs) == 6 and all(r[3] is not None for r in recs.values()), recs

@@ -3,6 +3,7 @@ by a websockets client. Run with /usr/bin/python3 -m pytest (Debian's numpy, msg
 
 import asyncio
 import contextlib
+import json
 import os
 import pathlib
 import select
@@ -151,6 +152,19 @@ def test_faults_for_testing():
     with server("--policy", "zero", "--fault", "nan") as url:
         _, replies, _ = asyncio.run(query(url))
     assert np.isnan(replies[0]["actions"][0])
+
+
+def test_fault_every_hits_every_kth_request_and_logs_each_hit(tmp_path):
+    log = tmp_path / "faults.jsonl"
+    with server("--policy", "zero", "--fault", "nan", "--fault-after", "1", "--fault-every", "2",
+                "--fault-count", "2", "--fault-log", str(log)) as url:
+        _, replies, _ = asyncio.run(query(url, n=7))
+    hit = [bool(np.isnan(r["actions"][0])) for r in replies]
+    assert hit == [False, True, False, True, False, False, False], hit
+    lines = [json.loads(line) for line in log.read_text().splitlines()]
+    # observation() carries no "observation/episode": the hit is logged with None.
+    assert lines == [{"request_index": 1, "fault": "nan", "episodes": [None]},
+                     {"request_index": 3, "fault": "nan", "episodes": [None]}], lines
 
 
 def test_help_documents_the_testing_aids():

@@ -33,7 +33,10 @@ struct EvalOptions {
   int limit = -1;  // run at most this many of the missing episodes (-1: all)
   double connect_timeout_s = 30.0;
   double request_timeout_s = 30.0;
-  int max_consecutive_errors = 3;  // a worker stops after this many error episodes in a row
+  // A worker stops after this many policy requests in a row failed every episode they held (a
+  // transport failure fails them all; with batch 1, a request is its episode's); a request with
+  // any entry answered well resets the count.
+  int max_consecutive_errors = 3;
   bool progress = true;            // a live progress line on stderr
   bool privileged = false;         // add privileged/* keys (overrides the sweep's setting)
   enum class Video { kNone, kFailures, kAll };

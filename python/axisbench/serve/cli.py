@@ -53,6 +53,12 @@ def parse_args(argv=None):
                    help="testing aid: the first N requests are answered normally")
     p.add_argument("--fault-count", type=int, default=0, metavar="M",
                    help="testing aid: the fault hits M requests (0: all from then on)")
+    p.add_argument("--fault-every", type=int, default=1, metavar="K",
+                   help="testing aid: the fault hits every K-th request from --fault-after on "
+                        "(2: one request in two)")
+    p.add_argument("--fault-log", default=None, metavar="FILE",
+                   help="testing aid: append a JSON line per request the fault hit, naming the "
+                        "episodes it hit (see below)")
     p.add_argument("--fault-delay", type=float, default=1.0, help="testing aid: delay, seconds")
     p.add_argument("--fault-entry", type=int, default=0, metavar="I",
                    help="testing aid: the batch entry entry-nan and entry-missing hit")
@@ -69,6 +75,8 @@ def parse_args(argv=None):
         p.error("--action-dim must be at least 1")
     if args.max_batch is not None and args.max_batch < 1:
         p.error("--max-batch must be at least 1")
+    if args.fault_every < 1:
+        p.error("--fault-every must be at least 1")
     if args.latency_ms < 0:
         p.error("--latency-ms must not be negative")
     if args.route and (args.policy not in ("bc", "dp") or args.checkpoint is not None):

@@ -2,16 +2,18 @@
 harness's handling of a misbehaving server can be tested against the real one."""
 
 import asyncio
+import json
 
 import numpy as np
 
 FAULTS = ("nan", "bad-shape", "text-error", "hang", "delay", "close",
           "batch-short", "entry-nan", "entry-missing")
 BATCH_FAULTS = ("batch-short", "entry-nan", "entry-missing")
+ENTRY_FAULTS = ("entry-nan", "entry-missing")  # they hit entry --fault-entry alone
 
-HELP = """testing aids (--fault KIND applies to requests --fault-after .. +--fault-count,
-numbered from 0 across all connections):
-  nan         the first action entry is NaN
+HELP = """testing aids (--fault KIND hits --fault-count requests from --fault-after on, every
+--fault-every-th of them; requests are numbered from 0 across all connections):
+  nan         the first action entry is NaN (in a batched reply, every entry's)
   bad-shape   actions of shape (3, 5)
   text-error  the request raises: a text frame with the traceback, then close (code 1011)
   hang        never reply (the handler ends when the client disconnects)
@@ -20,11 +22,19 @@ numbered from 0 across all connections):
   batch-short a batched reply with one entry fewer than the request had
   entry-nan   entry --fault-entry of a batched reply has a NaN action
   entry-missing  entry --fault-entry of a batched reply has no "actions"
-Every reply carries "request_index", the request's number."""
+Every reply carries "request_index", the request's number. --fault-log FILE appends one JSON
+line per request the fault hit: {"request_index", "fault", "episodes"}, the episodes
+("observation/episode") of the observations it hit, in the request's order."""
 
 
 class InjectedFault(RuntimeError):
     pass
+
+
+def _episode_of(observation):
+    """An observation's "observation/episode" as an int (None when it has none)."""
+    episode = observation.get("observation/episode") if isinstance(observation, dict) else None
+    return None if episode is None else int(episode)
 
 
 class Faults:
@@ -35,13 +45,29 @@ class Faults:
         self.kind = args.fault
         self.after = args.fault_after
         self.count = args.fault_count
+        self.every = args.fault_every
         self.delay = args.fault_delay
         self.entry = args.fault_entry
+        self.log = args.fault_log
 
     def applies(self, index: int) -> bool:
-        if self.kind is None or index < self.after:
+        """Whether request `index` is hit: the k-th request from --fault-after on with k a
+        multiple of --fault-every, among the first --fault-count such (0: all)."""
+        if self.kind is None or index < self.after or (index - self.after) % self.every:
             return False
-        return self.count == 0 or index < self.after + self.count
+        return self.count == 0 or (index - self.after) // self.every < self.count
+
+    def record(self, fault, index, observations):
+        """Appends the hit to --fault-log: the episodes of the observations `fault` hit (an
+        entry fault hits one entry; any other fault, every observation of the request)."""
+        if self.log is None:
+            return
+        if fault in ENTRY_FAULTS:
+            observations = [observations[min(self.entry, len(observations) - 1)]]
+        line = {"request_index": index, "fault": fault,
+                "episodes": [_episode_of(o) for o in observations]}
+        with open(self.log, "a") as f:
+            f.write(json.dumps(line) + "\n")
 
     async def apply(self, fault, reply, websocket):
         """The reply to send after `fault` (None: no fault), or None when no reply is to be
@@ -60,8 +86,9 @@ class Faults:
         elif fault == "entry-missing":
             entries[min(self.entry, len(entries) - 1)].pop("actions")
         elif fault == "nan":
-            reply["actions"] = reply["actions"].copy()
-            reply["actions"].flat[0] = np.nan
+            for entry in reply["batch"] if entries is not None else [reply]:
+                entry["actions"] = entry["actions"].copy()
+                entry["actions"].flat[0] = np.nan
         elif fault == "bad-shape":
             reply["actions"] = np.zeros((3, 5), dtype=np.float32)
         elif fault == "text-error":

@@ -152,6 +152,8 @@ class PolicyServer:
                 inferred = time.monotonic()
                 if self.latency_s > 0:
                     await asyncio.sleep(max(0.0, self.latency_s - (inferred - start)))
+                if fault is not None:
+                    self.faults.record(fault, index, [obs] if batch is None else batch)
                 reply = await self.faults.apply(fault, reply, websocket)
                 if reply is None:
                     return
