@@ -192,6 +192,17 @@ def stack_view(rgb: np.ndarray, cues: dict, config):
     return np.concatenate(parts, axis=-1), (np.concatenate(rays, axis=-1) if rays else None)
 
 
+def observation_keys(config) -> list:
+    """The observation keys observation_inputs reads for `config`, in its order: each view's RGB
+    key and that view's cue keys, then STATE_KEY (what a server of the config advertises as
+    its metadata's "observation_keys")."""
+    keys = []
+    for view in config["views"]:
+        key = VIEWS[view][1]
+        keys += [key] + [f"{key}_{c['name']}" for c in config_cues(config)]
+    return keys + [STATE_KEY]
+
+
 def observation_inputs(obs: dict, config, policy="bc"):
     """A policy observation (serve_policy's decoded msgpack map) -> (views, rays, state): views
     a list of (1, size, size, C) uint8 arrays in config["views"] order, rays a list of

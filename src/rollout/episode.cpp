@@ -104,8 +104,10 @@ policy::Observation Episode::TakeObservation() {
   if (!s.options.render || !s.options.build_observation) return {};
   policy::Observation obs = s.observer->ToPolicyObservation(*s.frame, *s.world);
   const ObservationConfig& keys = s.observer->config();
-  obs[keys.step_key] = stats_.steps;
-  if (s.options.episode_id >= 0) obs[keys.episode_key] = s.options.episode_id;
+  if (s.observer->Sends(keys.step_key)) obs[keys.step_key] = stats_.steps;
+  if (s.options.episode_id >= 0 && s.observer->Sends(keys.episode_key)) {
+    obs[keys.episode_key] = s.options.episode_id;
+  }
   return obs;
 }
 

@@ -5,6 +5,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -210,7 +211,9 @@ WorkerResult RunWorker(const EvalOptions& o, const EpisodePlan& plan, const std:
   // by the slots' observers.
   const task::TaskSpec& task = *plan.task;
   const auto model = std::make_shared<const sim::WorldModel>(task::MakeWorldSpec(task));
-  const Observer renderer_owner(task, model->VisualModel(), plan.observation);
+  ObservationConfig observation = plan.observation;
+  observation.render_unsent = o.video != EvalOptions::Video::kNone;  // the video shows them
+  const Observer renderer_owner(task, model->VisualModel(), observation);
   EpisodeOptions eo;
   eo.max_steps = plan.max_steps;
   eo.replan_steps = plan.replan_steps;
@@ -403,13 +406,54 @@ void CheckBatchSize(const EvalOptions& o, const policy::Map& metadata) {
   }
 }
 
+// The metadata's "observation_keys" (nullopt: absent).
+std::optional<std::vector<std::string>> ObservationKeysOf(const EvalOptions& o,
+                                                          const policy::Map& metadata) {
+  const auto it = metadata.find("observation_keys");
+  if (it == metadata.end()) return std::nullopt;
+  const auto bad = [&] {
+    return InputError("the policy server at " + o.policy_url +
+                      ": its metadata's \"observation_keys\": expected a list of key names, "
+                      "got " + it->second.Describe());
+  };
+  if (!it->second.is_array()) throw bad();
+  std::vector<std::string> keys;
+  for (const policy::Value& k : it->second.AsArray()) {
+    if (k.kind() != policy::Value::Kind::kString) throw bad();
+    keys.push_back(k.AsString());
+  }
+  return keys;
+}
+
 }  // namespace
 
-void ProbePolicyServer(const EvalOptions& o) {
-  if (o.in_process_policy || o.episode_policy) return;
+std::optional<std::vector<std::string>> ProbePolicyServer(const EvalOptions& o) {
+  if (o.in_process_policy || o.episode_policy) return std::nullopt;
   const auto probe = Connect<policy::PolicyClient>(o);
   CheckBatchSize(o, probe->metadata());
+  auto keys = ObservationKeysOf(o, probe->metadata());
   probe->Close();
+  return keys;
+}
+
+ObservationConfig NarrowObservation(ObservationConfig observation, const task::TaskSpec& task,
+                                    const std::optional<std::vector<std::string>>& keys,
+                                    const std::string& url, const std::string& what) {
+  if (!keys) return observation;
+  const sim::WorldModel model(task::MakeWorldSpec(task));
+  const std::vector<std::string> sent = ObservationKeys(task, model, observation);
+  for (const std::string& k : *keys) {
+    if (std::find(sent.begin(), sent.end(), k) != sent.end()) continue;
+    std::string list;
+    for (const std::string& s : sent) list += (list.empty() ? "" : ", ") + s;
+    const bool privileged = k.rfind("privileged/", 0) == 0 && !observation.privileged;
+    throw InputError("the policy server at " + url + " reads \"" + k +
+                     "\" (its metadata's observation_keys), which " + what + " does not send" +
+                     (privileged ? " (eval --privileged sends privileged/* keys)" : "") +
+                     "; it sends: " + list);
+  }
+  observation.keys = keys;
+  return observation;
 }
 
 namespace {
@@ -568,8 +612,12 @@ EvalSummary RunEvaluation(const EvalOptions& o, const RecordedHook& on_recorded)
     }
   }
   // The server must answer before the run directory is touched. The probe's connection is
-  // closed before any worker forks: no socket or I/O state crosses a fork.
-  if (!todo.empty()) ProbePolicyServer(o);
+  // closed before any worker forks: no socket or I/O state crosses a fork. The workers then
+  // render, compute and send only the keys it says its policy reads.
+  if (!todo.empty()) {
+    sweep.observation =
+        NarrowObservation(sweep.observation, task, ProbePolicyServer(o), o.policy_url, "this run");
+  }
   const RunLock lock(o.out);
   const std::set<int> done = PrepareResume(o.out);
   core::Json config = {

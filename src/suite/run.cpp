@@ -57,7 +57,16 @@ SuiteRunSummary RunSuite(const fs::path& suite_file, const SuiteRunOptions& opti
     const auto& t = tasks.emplace(e.task, task::LoadTask(core::ResolveResource(e.task_file))).first->second;
     stages.emplace(e.task, task::LoadStages(t));
   }
-  if (!todo.empty()) rollout::ProbePolicyServer(o);
+  // Each task's observation, narrowed to the keys the server says its policy reads: a key that
+  // some task of the run cannot send is refused before anything runs.
+  std::map<std::string, rollout::ObservationConfig> observations;
+  const auto keys = todo.empty() ? std::nullopt : rollout::ProbePolicyServer(o);
+  for (const auto& name : task_order) {
+    const task::TaskSpec& t = tasks.at(name);
+    observations.emplace(name, rollout::NarrowObservation(ProtocolObservation(suite.spec.protocol, t),
+                                                          t, keys, o.policy_url,
+                                                          "suite task " + name));
+  }
   // Before the first episode: does this machine render and simulate as the suite's did?
   const MachineCheck machine = CheckMachine(suite, options.renderer);
   const FingerprintCheck& fp = machine.fingerprints;
@@ -116,7 +125,7 @@ SuiteRunSummary RunSuite(const fs::path& suite_file, const SuiteRunOptions& opti
     EpisodePlan plan;
     plan.task = &t;
     plan.label = "suite " + name;
-    plan.observation = ProtocolObservation(suite.spec.protocol, t);
+    plan.observation = observations.at(name);
     const SuiteEpisode& first = *by_index.begin()->second;
     plan.max_steps = first.max_steps;
     plan.replan_steps = first.replan_steps;

@@ -310,12 +310,22 @@ def test_served_cue_policy_runs_with_its_cues_and_names_a_missing_one(trained_wi
                                 ["--cues", "plucker,reticle"], tmp_path / "with", task=small_task,
                                 max_steps=3)
     assert records[0]["error"] is None, records[0]["error"]
-    # Without the cues (the task's default: axis_cue only) the server names the missing key.
-    records, _ = serve_and_eval(["--policy", "bc", "--checkpoint", ckpt], [],
-                                tmp_path / "without", task=small_task, max_steps=3)
-    error = records[0]["error"]
-    assert error is not None
-    assert "observation/image_plucker" in error and "which the observation lacks" in error
+    # Without the cues (the task's default: axis_cue only) the harness refuses before any
+    # episode: the server advertises the keys its checkpoint reads (observation_keys).
+    sweep = one_cell_sweep(tmp_path / "without_sweep.json", 3)
+    with policy_server("--policy", "bc", "--checkpoint", ckpt) as url:
+        proc = subprocess.run([str(c) for c in [BINARY, "eval", "--task", small_task, "--sweep",
+                                                sweep, "--policy", url, "--out",
+                                                tmp_path / "without", "--quiet"]],
+                              capture_output=True, text=True, timeout=EVAL_TIMEOUT_S)
+    lines = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2 and len(lines) == 1, proc.stderr
+    assert "reads \"observation/image_plucker\" (its metadata's observation_keys)" in lines[0]
+    # A server that does not say (openpi's) gets every key, and names the one it lacks itself.
+    obs = {"observation/image": np.zeros((CUE_IMAGE, CUE_IMAGE, 3), np.uint8),
+           "observation/state": np.zeros(8, np.float32)}
+    with pytest.raises(KeyError, match="observation/image_plucker.*which the observation lacks"):
+        bc_model.Predictor(ckpt).infer(obs)
 
 
 # ------------------------------------------------------------------------------------------
@@ -541,6 +551,12 @@ def test_served_metadata_names_the_checkpoint_without_this_machines_paths(traine
         shutil.rmtree(inside, ignore_errors=True)
     relative = str((inside / "policy.pt").relative_to(ROOT))
     assert plain["checkpoint"] == relative
+    # The keys the checkpoint reads (--cue, both views), and for a routed server their union
+    # with the prompt that routes.
+    keys = ["observation/image", "observation/image_axis_cue", "observation/wrist_image",
+            "observation/wrist_image_axis_cue", "observation/state"]
+    assert plain["observation_keys"] == keys
+    assert routed["observation_keys"] == ["prompt", *keys]
     assert plain["demos_file"] == f"demos.hdf5 {paths.OUTSIDE_NOTE}"
     assert routed["routes"]["pick_up_bowl"]["checkpoint"] == relative
     assert routed["routes"]["open_drawer"]["checkpoint"] == "models/0123456789abcdef0123/model.pt"

@@ -153,6 +153,21 @@ def test_a_run_against_the_server_records_what_it_ran_on(suite, tmp_path):
     assert card["ranked"] is clean and card["axes"]["nominal"]["k"] == 0
 
 
+def test_a_server_that_says_which_keys_it_reads_gets_those_alone(suite, tmp_path):
+    # Every task of the run sends the advertised keys and no other (issue 34, item 1).
+    out, keys_file = tmp_path / "keys", tmp_path / "received.json"
+    keys = ["prompt", "observation/state"]
+    with policy_server("--policy", "zero", "--observation-keys", ",".join(keys),
+                       "--record-keys", keys_file) as url:
+        p = ab("suite", "run", "--suite", suite, "--policy", url, "--out", out, "--axes",
+               "nominal", "--quiet")
+    assert p.returncode == 0, p.stderr
+    assert set(json.loads(keys_file.read_text())) == set(keys)
+    assert len(records(out)) == 4
+    run = json.loads((out / "suite_run.json").read_text())
+    assert run["policy"]["metadata"]["observation_keys"] == keys
+
+
 def test_a_second_run_into_a_running_runs_directory_is_refused(suite, tmp_path):
     out = tmp_path / "busy"
     with policy_server("--policy", "zero", "--latency-ms", "200") as url:
@@ -233,6 +248,12 @@ def test_bad_input_is_one_line_and_leaves_nothing(suite, tmp_path):
                  "--axes", "lighting"], needle="has no axis \"lighting\"")
         refused(["suite", "run", "--suite", tmp_path / "none.json", "--policy", url,
                  "--out", out], needle="no such suite file")
+    with policy_server("--policy", "zero", "--observation-keys",
+                       "prompt,observation/image_plucker") as url:
+        refused(["suite", "run", "--suite", suite, "--policy", url, "--out", out],
+                needle="reads \"observation/image_plucker\" (its metadata's observation_keys), "
+                       "which suite task ")
+    with policy_server("--policy", "zero") as url:
         # An edited manifest.
         d = tmp_path / "edited"
         d.mkdir()

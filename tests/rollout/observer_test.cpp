@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <set>
+
 #include "axisbench/core/resources.hpp"
 #include "axisbench/cue/axis_cue.hpp"
 #include "axisbench/cue/plucker.hpp"
@@ -169,6 +172,93 @@ TEST_F(ObserverTest, DepthIsRenderedOnlyWhenACueNeedsIt) {
   const Frame& f = with_reticle.Observe(world_);
   EXPECT_EQ(f.front.depth.size(), f.front.rgb.data.size() / 3);
   EXPECT_EQ(f.wrist.depth.size(), f.wrist.rgb.data.size() / 3);
+}
+
+// ObservationKeys is what a policy may ask for: exactly the keys an observation carries (the
+// episode runner adds the step and episode keys), for a task with an articulated object too.
+TEST_F(ObserverTest, ObservationKeysAreTheKeysAnObservationCarries) {
+  const task::TaskSpec drawer = task::LoadTask(core::ResolveResource("tasks/open_drawer.json"));
+  sim::World world(task::MakeWorldSpec(drawer),
+                   task::SimPlacement(drawer, task::DefaultPlacement(drawer)));
+  ObservationConfig config;
+  config.privileged = true;
+  config.cue_list = Presets({"axis_cue", "plucker_64"});
+  Observer observer(drawer, world.model().VisualModel(), config);
+  std::set<std::string> carried = {config.step_key, config.episode_key};
+  for (const auto& [key, value] : observer.ToPolicyObservation(observer.Observe(world), world)) {
+    carried.insert(key);
+  }
+  const std::vector<std::string> keys = ObservationKeys(drawer, world.model(), config);
+  EXPECT_EQ(std::set<std::string>(keys.begin(), keys.end()), carried);
+  EXPECT_EQ(keys.size(), carried.size());  // each once
+  EXPECT_TRUE(std::any_of(keys.begin(), keys.end(), [](const std::string& k) {
+    return k.rfind("privileged/cabinet/", 0) == 0;  // the drawer's joint
+  }));
+  config.wrist = false;
+  config.cameras = false;
+  for (const std::string& k : ObservationKeys(drawer, world.model(), config)) {
+    EXPECT_EQ(k.find("wrist"), std::string::npos) << k;
+    EXPECT_EQ(k.find("trinsics"), std::string::npos) << k;
+  }
+}
+
+// An observer narrowed to the keys a policy reads sends those alone, with the values the full
+// observation has for them at every step, and renders only the views those keys need.
+TEST_F(ObserverTest, AnObserverNarrowedToKeysSendsThoseAloneAndRendersOnlyWhatTheyNeed) {
+  ObservationConfig full;
+  full.cue_list = Presets({"axis_cue", "trace", "reticle", "plucker_64"});
+  struct Case {
+    std::vector<std::string> keys;
+    bool front_rendered, wrist_rendered, depth;
+    bool render_unsent = false;
+  };
+  const std::vector<Case> cases = {
+      // A front-RGB policy with its AxisGuide cue and the trace (which reads the TCP history).
+      {{"observation/image", "observation/image_axis_cue", "observation/image_trace",
+        "observation/state"}, true, false, false},
+      // The wrist's reticle needs the wrist's depth; the front's intrinsics need no render.
+      {{"observation/wrist_image_reticle", "observation/image_intrinsics", "prompt"}, false, true,
+       true},
+      // Rays and proprioception: nothing is rendered.
+      {{"observation/wrist_image_plucker_64", "observation/joint_position"}, false, false, false},
+      // For a video: everything is rendered and computed, and only the keys are sent.
+      {{"observation/state"}, true, true, true, true},
+  };
+  for (const Case& c : cases) {
+    ObservationConfig narrow = full;
+    narrow.keys = c.keys;
+    narrow.render_unsent = c.render_unsent;
+    sim::World world(task::MakeWorldSpec(task_),
+                     task::SimPlacement(task_, task::DefaultPlacement(task_)));
+    Observer all(task_, world.model().VisualModel(), full);
+    Observer some(task_, world.model().VisualModel(), narrow);
+    all.SetEpisode(5.0, {}, 3);
+    some.SetEpisode(5.0, {}, 3);
+    sim::Action a = sim::Action::Zero();
+    a[0] = 0.01;
+    a[1] = 0.02;
+    for (int t = 0; t < 4; ++t) {
+      const Frame& full_frame = all.Observe(world);
+      const policy::Map expected = all.ToPolicyObservation(full_frame, world);
+      const Frame& f = some.Observe(world);
+      const policy::Map got = some.ToPolicyObservation(f, world);
+      std::set<std::string> sent;
+      for (const auto& [key, value] : got) {
+        sent.insert(key);
+        EXPECT_EQ(value, expected.at(key)) << key << " at step " << t;
+      }
+      EXPECT_EQ(sent, std::set<std::string>(c.keys.begin(), c.keys.end()));
+      EXPECT_EQ(f.front.rgb.height > 0, c.front_rendered) << c.keys.front();
+      EXPECT_EQ(f.wrist.rgb.height > 0, c.wrist_rendered) << c.keys.front();
+      EXPECT_EQ(!f.front.depth.empty() || !f.wrist.depth.empty(), c.depth) << c.keys.front();
+      EXPECT_FALSE(some.Sends("observation/step"));
+      if (c.render_unsent) {
+        EXPECT_EQ(f.wrist.cues[some.CueIndex("axis_cue")].image,
+                  full_frame.wrist.cues[all.CueIndex("axis_cue")].image);
+      }
+      world.Step(a);
+    }
+  }
 }
 
 // In the rendered scene the reticle runs from the TCP's pixel to where the rendered depth

@@ -113,9 +113,20 @@ EpisodePlan SweepPlan(const task::TaskSpec& task, const SweepSpec& sweep);
 
 // The options' checks that need nothing else (workers, batch, url form, timeouts, --out).
 void ValidateOptions(const EvalOptions& options);
-// Connects once, checks the batch size against the server's max_batch and closes (nothing
-// when the policy is in process); throws as RunEvaluation documents.
-void ProbePolicyServer(const EvalOptions& options);
+// Connects once, checks the batch size against the server's max_batch and closes; returns the
+// keys the server says its policy reads (its metadata's "observation_keys"; nullopt where it
+// does not say, or the policy is in process). Throws as RunEvaluation documents, and
+// InputError "the policy server at URL: its metadata's "observation_keys": ..." where that
+// field is not a list of strings.
+std::optional<std::vector<std::string>> ProbePolicyServer(const EvalOptions& options);
+
+// `observation` with its keys narrowed to `keys` (ObservationConfig::keys; nullopt: returned
+// as it is), for episodes of `task`. Throws InputError "the policy server at URL reads "KEY"
+// (its metadata's observation_keys), which WHAT does not send; it sends: ..." for the first
+// key that is not among ObservationKeys (`what` names the run: "this run", "suite task T").
+ObservationConfig NarrowObservation(ObservationConfig observation, const task::TaskSpec& task,
+                                    const std::optional<std::vector<std::string>>& keys,
+                                    const std::string& url, const std::string& what);
 
 // Held while a run writes into a directory (created if missing): an flock on DIR/.lock,
 // which names the holder's pid. The kernel releases it when the process dies, so a killed

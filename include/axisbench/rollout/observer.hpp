@@ -6,6 +6,7 @@
 
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -47,7 +48,23 @@ struct ObservationConfig {
   // The cues, each sent as <image key>_<name> (e.g. observation/image_axis_cue, uint8 H x W x 3;
   // observation/image_plucker, float32 H x W x 6); nullopt: the task's list.
   std::optional<std::vector<cue::CueSpec>> cue_list;
+  // The keys the policy reads (its server's metadata "observation_keys"), among those the flags
+  // above send (ObservationKeys): only these are computed and sent. A view is rendered only
+  // where its RGB, or a cue drawn from its image or depth, is read; a cue is computed only on
+  // the views whose key for it is read. nullopt: every key. Not a sweep file's field: the
+  // evaluator sets it from the server (rollout/evaluate.hpp, NarrowObservation).
+  std::optional<std::vector<std::string>> keys;
+  // With keys: still render every view and compute every cue the flags above allow, and narrow
+  // only what is sent (a video shows the views and their first image cue).
+  bool render_unsent = false;
 };
+
+// Every key an observation of `config` carries for `task` and worlds of `model` (its flags and
+// cues; config.keys aside), the step and episode keys included, in the order sent: each view's
+// RGB, cues, intrinsics and extrinsics, then state, joints, privileged keys, prompt, step and
+// episode. What a policy may ask for.
+std::vector<std::string> ObservationKeys(const task::TaskSpec& task, const sim::WorldModel& model,
+                                         const ObservationConfig& config);
 
 // One view: the true camera (what the RGB and depth used) and the one the cues used.
 struct View {
@@ -112,6 +129,8 @@ class Observer {
   render::RenderOutput RenderWithDepth(const sim::World& world, const core::Camera& camera);
 
   const ObservationConfig& config() const { return config_; }
+  // Whether the observations carry `key` (config().keys names it, or there is no such list).
+  bool Sends(const std::string& key) const;
   const std::vector<cue::CueSpec>& cues() const { return cues_; }  // the cues computed
   int CueIndex(const std::string& name) const;  // index into cues(), -1 if absent
   core::Camera FrontCamera() const;  // the true front camera of this episode
@@ -121,9 +140,20 @@ class Observer {
   Observer(const Observer&) = default;  // Sibling() only: a copy shares the renderer
   Observer& operator=(const Observer&) = delete;
 
+  // What is made of one view, from the configuration and its keys.
+  struct ViewPlan {
+    bool render = false;  // its RGB (and depth where a computed cue needs it) is drawn
+    bool rgb = false, intrinsics = false, extrinsics = false;  // sent
+    std::vector<bool> cues_sent, cues_computed;  // per cues_
+    bool any() const;  // anything of the view is made
+  };
+  ViewPlan PlanView(bool enabled, const std::string& image_key, const char* camera_name) const;
+
   const task::TaskSpec* task_;
   ObservationConfig config_;
   std::vector<cue::CueSpec> cues_;
+  std::optional<std::set<std::string>> keys_;  // config_.keys, for lookups
+  ViewPlan front_plan_, wrist_plan_;
   bool need_depth_ = false;
   int history_length_ = 1;
   std::vector<Eigen::Vector3d> tcp_history_;

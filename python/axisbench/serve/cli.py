@@ -44,6 +44,11 @@ def parse_args(argv=None):
     p.add_argument("--latency-ms", type=float, default=0.0, metavar="L",
                    help="simulated server: every request takes at least L ms, whatever its batch "
                         "size (advertised as simulated_latency_ms)")
+    p.add_argument("--observation-keys", default=None, metavar="KEY[,KEY...]",
+                   help="advertise these as the keys the policy reads (metadata "
+                        "\"observation_keys\"), so the harness sends only them; default: the "
+                        "policy's own (bc, dp: their checkpoints'; zero, noise, oracle say "
+                        "nothing and get every key)")
     p.add_argument("--no-fast-unmask", action="store_true",
                    help="keep websockets' pure-Python frame unmasking (see use_fast_unmask)")
     p.add_argument("--startup-delay", type=float, default=0.0,
@@ -79,6 +84,10 @@ def parse_args(argv=None):
         p.error("--fault-every must be at least 1")
     if args.latency_ms < 0:
         p.error("--latency-ms must not be negative")
+    if args.observation_keys is not None:
+        args.observation_keys = [k for k in args.observation_keys.split(",") if k]
+        if not args.observation_keys:
+            p.error("--observation-keys: name at least one key")
     if args.route and (args.policy not in ("bc", "dp") or args.checkpoint is not None):
         p.error("--route serves bc or dp checkpoints, one per task, instead of --checkpoint")
     return args

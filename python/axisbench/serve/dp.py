@@ -52,6 +52,11 @@ class DPPolicy(LearnedPolicy):
         meta["optional_keys"] = [self.STEP_KEY, self.EPISODE_KEY]
         return meta
 
+    def observation_keys(self):
+        """The checkpoint's inputs, and the step and episode keys that tell its streams apart."""
+        keys = self.model.bc_model.observation_keys(self.predictor.config)
+        return keys + [self.STEP_KEY, self.EPISODE_KEY]
+
     def reset(self):
         self.by_connection.clear()
         self.by_episode.clear()

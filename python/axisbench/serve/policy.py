@@ -82,12 +82,17 @@ class LearnedPolicy(BasePolicy):
         self.demos_file = portable(demos) if demos else ""
         return module, loaded
 
+    def observation_keys(self) -> list:
+        """The observation keys the checkpoint reads (bc_model.observation_keys)."""
+        return self.model.observation_keys(self.predictor.config)
+
     def metadata(self):
         """With the checkpoint served and the demonstrations it learned (paths.portable's
         names: relative to the checkout, a study cache's "models/<key>/model.pt", or a file
-        name and a note; never this machine's absolute path)."""
+        name and a note; never this machine's absolute path), and the observation keys it
+        reads ("observation_keys": the harness then renders and sends only those)."""
         return {**super().metadata(), "checkpoint": self.checkpoint_file,
-                "demos_file": self.demos_file}
+                "demos_file": self.demos_file, "observation_keys": self.observation_keys()}
 
     def timed(self, infer, n):
         """infer()'s result; its time, shared by the `n` queries it answered, recorded."""

@@ -36,8 +36,16 @@ class RoutedPolicy(BasePolicy):
         self.action_dim, self.chunk = first.action_dim, first.chunk
 
     def metadata(self):
+        """With each route's metadata, and the union of the keys the routes read, the prompt
+        included ("observation_keys"; left out where a route does not say)."""
         meta = super().metadata()
         meta["routes"] = {task: p.metadata() for task, p in self.routes.values()}
+        keys = ["prompt"]
+        for route in meta["routes"].values():
+            if "observation_keys" not in route:
+                return meta
+            keys += [k for k in route["observation_keys"] if k not in keys]
+        meta["observation_keys"] = keys
         return meta
 
     def policy_of(self, obs):

@@ -90,8 +90,9 @@ def describe_observation(obs: dict) -> dict:
 
 class PolicyServer:
     def __init__(self, policy: BasePolicy, faults: Faults, max_size: int, record_keys=None,
-                 max_batch=None, latency_ms=0.0):
+                 max_batch=None, latency_ms=0.0, observation_keys=None):
         self.policy = policy
+        self.observation_keys = observation_keys  # None: the policy's own, if it says
         self.max_batch = max_batch  # None: one observation per request
         self.latency_s = latency_ms / 1e3
         self.faults = faults
@@ -105,6 +106,8 @@ class PolicyServer:
             meta["max_batch"] = self.max_batch
         if self.latency_s > 0:
             meta["simulated_latency_ms"] = self.latency_s * 1e3
+        if self.observation_keys is not None:
+            meta["observation_keys"] = list(self.observation_keys)
         return meta
 
     def batch_of(self, obs: dict):
@@ -182,7 +185,7 @@ async def serve(args):
         logger.info("unmasking frames with numpy (websockets has no C speedups)")
     policy = make_policy(args)
     server = PolicyServer(policy, Faults(args), args.max_size_mb << 20, args.record_keys,
-                          args.max_batch, args.latency_ms)
+                          args.max_batch, args.latency_ms, args.observation_keys)
     loop = asyncio.get_running_loop()
     stop = loop.create_future()
     for sig in (signal.SIGTERM, signal.SIGINT):
