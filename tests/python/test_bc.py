@@ -310,12 +310,22 @@ def test_served_cue_policy_runs_with_its_cues_and_names_a_missing_one(trained_wi
                                 ["--cues", "plucker,reticle"], tmp_path / "with", task=small_task,
                                 max_steps=3)
     assert records[0]["error"] is None, records[0]["error"]
-    # Without the cues (the task's default: axis_cue only) the server names the missing key.
-    records, _ = serve_and_eval(["--policy", "bc", "--checkpoint", ckpt], [],
-                                tmp_path / "without", task=small_task, max_steps=3)
-    error = records[0]["error"]
-    assert error is not None
-    assert "observation/image_plucker" in error and "which the observation lacks" in error
+    # Without the cues (the task's default: axis_cue only) the harness refuses before any
+    # episode: the server advertises the keys its checkpoint reads (observation_keys).
+    sweep = one_cell_sweep(tmp_path / "without_sweep.json", 3)
+    with policy_server("--policy", "bc", "--checkpoint", ckpt) as url:
+        proc = subprocess.run([str(c) for c in [BINARY, "eval", "--task", small_task, "--sweep",
+                                                sweep, "--policy", url, "--out",
+                                                tmp_path / "without", "--quiet"]],
+                              capture_output=True, text=True, timeout=EVAL_TIMEOUT_S)
+    lines = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2 and len(lines) == 1, proc.stderr
+    assert "reads \"observation/image_plucker\" (its metadata's observation_keys)" in lines[0]
+    # A server that does not say (openpi's) gets every key, and names the one it lacks itself.
+    obs = {"observation/image": np.zeros((CUE_IMAGE, CUE_IMAGE, 3), np.uint8),
+           "observation/state": np.zeros(8, np.float32)}
+    with pytest.raises(KeyError, match="observation/image_plucker.*which the observation lacks"):
+        bc_model.Predictor(ckpt).infer(obs)
 
 
 # ------------------------------------------------------------------------------------------
@@ -541,6 +551,12 @@ def test_served_metadata_names_the_checkpoint_without_this_machines_paths(traine
         shutil.rmtree(inside, ignore_errors=True)
     relative = str((inside / "policy.pt").relative_to(ROOT))
     assert plain["checkpoint"] == relative
+    # The keys the checkpoint reads (--cue, both views), and for a routed server their union
+    # with the prompt that routes.
+    keys = ["observation/image", "observation/image_axis_cue", "observation/wrist_image",
+            "observation/wrist_image_axis_cue", "observation/state"]
+    assert plain["observation_keys"] == keys
+    assert routed["observation_keys"] == ["prompt", *keys]
     assert plain["demos_file"] == f"demos.hdf5 {paths.OUTSIDE_NOTE}"
     assert routed["routes"]["pick_up_bowl"]["checkpoint"] == relative
     assert routed["routes"]["open_drawer"]["checkpoint"] == "models/0123456789abcdef0123/model.pt"
@@ -728,6 +744,7 @@ def test_a_served_temporal_ensemble_answers_as_in_process_and_resets_between_epi
     with policy_server("--policy", "bc", "--checkpoint", ckpt, "--temporal-ensemble", 0.3) as url:
         meta, replies = asyncio.run(ask(url))
     assert meta["action_horizon"] == 1 and meta["temporal_ensemble"] == 0.3
+    assert meta["observation_keys"][-2:] == ["observation/step", "observation/episode"]
     got = [np.asarray(r["actions"]) for r in replies[:-1]]
     assert all(g.shape == (bc_model.ACTION_DIM,) for g in got)
     ACTION_TOLERANCE = 1e-6  # float32 on the wire
@@ -737,3 +754,24 @@ def test_a_served_temporal_ensemble_answers_as_in_process_and_resets_between_epi
     np.testing.assert_allclose(got[6], chunk0[0], rtol=0, atol=ACTION_TOLERANCE)
     assert np.max(np.abs(got[1] - predictor.infer(messages[1])[0])) > 1e-6  # an ensemble
     assert isinstance(replies[-1], str) and "observation/step" in replies[-1]
+
+
+def test_the_harness_sends_a_multitask_model_its_prompt_and_an_ensemble_its_steps(
+        trained_multitask, trained, tmp_path):
+    """Through `axisbench eval`, which sends only the keys a server advertises: the multi-task
+    model advertises the prompt and answers every step (no episode error), the temporal
+    ensemble advertises the step and episode keys and is asked at every control step (one
+    action a reply: as many queries as steps)."""
+    files, ckpt = trained_multitask
+    assert bc_model.Predictor(ckpt).config["prompts"]
+    keys = bc_model.observation_keys(bc_model.Predictor(ckpt).config)
+    assert keys[-1] == bc_model.PROMPT_KEY and "observation/image_axis_cue" not in keys
+    records, _ = serve_and_eval(["--policy", "bc", "--checkpoint", ckpt], [], tmp_path / "mt")
+    assert len(records) == 1 and records[0]["error"] is None, records
+    assert records[0]["success"] or records[0]["steps"] == MAX_STEPS
+    stats = tmp_path / "ens_stats.json"
+    records, _ = serve_and_eval(["--policy", "bc", "--checkpoint", trained[1],
+                                 "--temporal-ensemble", 0.01, "--stats", stats], [],
+                                tmp_path / "ens")
+    assert len(records) == 1 and records[0]["error"] is None, records
+    assert json.loads(stats.read_text())["queries"] == records[0]["steps"] == MAX_STEPS

@@ -33,7 +33,10 @@ struct EvalOptions {
   int limit = -1;  // run at most this many of the missing episodes (-1: all)
   double connect_timeout_s = 30.0;
   double request_timeout_s = 30.0;
-  int max_consecutive_errors = 3;  // a worker stops after this many error episodes in a row
+  // A worker stops after this many policy requests in a row failed every episode they held (a
+  // transport failure fails them all; with batch 1, a request is its episode's); a request with
+  // any entry answered well resets the count.
+  int max_consecutive_errors = 3;
   bool progress = true;            // a live progress line on stderr
   bool privileged = false;         // add privileged/* keys (overrides the sweep's setting)
   enum class Video { kNone, kFailures, kAll };
@@ -110,9 +113,20 @@ EpisodePlan SweepPlan(const task::TaskSpec& task, const SweepSpec& sweep);
 
 // The options' checks that need nothing else (workers, batch, url form, timeouts, --out).
 void ValidateOptions(const EvalOptions& options);
-// Connects once, checks the batch size against the server's max_batch and closes (nothing
-// when the policy is in process); throws as RunEvaluation documents.
-void ProbePolicyServer(const EvalOptions& options);
+// Connects once, checks the batch size against the server's max_batch and closes; returns the
+// keys the server says its policy reads (its metadata's "observation_keys"; nullopt where it
+// does not say, or the policy is in process). Throws as RunEvaluation documents, and
+// InputError "the policy server at URL: its metadata's "observation_keys": ..." where that
+// field is not a list of strings.
+std::optional<std::vector<std::string>> ProbePolicyServer(const EvalOptions& options);
+
+// `observation` with its keys narrowed to `keys` (ObservationConfig::keys; nullopt: returned
+// as it is), for episodes of `task`. Throws InputError "the policy server at URL reads "KEY"
+// (its metadata's observation_keys), which WHAT does not send; it sends: ..." for the first
+// key that is not among ObservationKeys (`what` names the run: "this run", "suite task T").
+ObservationConfig NarrowObservation(ObservationConfig observation, const task::TaskSpec& task,
+                                    const std::optional<std::vector<std::string>>& keys,
+                                    const std::string& url, const std::string& what);
 
 // Held while a run writes into a directory (created if missing): an flock on DIR/.lock,
 // which names the holder's pid. The kernel releases it when the process dies, so a killed

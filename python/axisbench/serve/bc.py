@@ -64,6 +64,14 @@ class BCPolicy(LearnedPolicy):
             meta["optional_keys"] = [streams.EPISODE_KEY]
         return meta
 
+    def observation_keys(self):
+        """The checkpoint's inputs; with the ensemble, the step and episode keys its streams
+        need."""
+        keys = super().observation_keys()
+        if self.ensemble is not None:
+            keys += [streams.STEP_KEY, streams.EPISODE_KEY]
+        return keys
+
     def reset(self):
         self.streams.clear()
 

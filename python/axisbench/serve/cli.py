@@ -48,6 +48,11 @@ def parse_args(argv=None):
     p.add_argument("--latency-ms", type=float, default=0.0, metavar="L",
                    help="simulated server: every request takes at least L ms, whatever its batch "
                         "size (advertised as simulated_latency_ms)")
+    p.add_argument("--observation-keys", default=None, metavar="KEY[,KEY...]",
+                   help="advertise these as the keys the policy reads (metadata "
+                        "\"observation_keys\"), so the harness sends only them; default: the "
+                        "policy's own (bc, dp: their checkpoints'; zero, noise, oracle say "
+                        "nothing and get every key)")
     p.add_argument("--no-fast-unmask", action="store_true",
                    help="keep websockets' pure-Python frame unmasking (see use_fast_unmask)")
     p.add_argument("--startup-delay", type=float, default=0.0,
@@ -57,6 +62,12 @@ def parse_args(argv=None):
                    help="testing aid: the first N requests are answered normally")
     p.add_argument("--fault-count", type=int, default=0, metavar="M",
                    help="testing aid: the fault hits M requests (0: all from then on)")
+    p.add_argument("--fault-every", type=int, default=1, metavar="K",
+                   help="testing aid: the fault hits every K-th request from --fault-after on "
+                        "(2: one request in two)")
+    p.add_argument("--fault-log", default=None, metavar="FILE",
+                   help="testing aid: append a JSON line per request the fault hit, naming the "
+                        "episodes it hit (see below)")
     p.add_argument("--fault-delay", type=float, default=1.0, help="testing aid: delay, seconds")
     p.add_argument("--fault-entry", type=int, default=0, metavar="I",
                    help="testing aid: the batch entry entry-nan and entry-missing hit")
@@ -73,11 +84,17 @@ def parse_args(argv=None):
         p.error("--action-dim must be at least 1")
     if args.max_batch is not None and args.max_batch < 1:
         p.error("--max-batch must be at least 1")
+    if args.fault_every < 1:
+        p.error("--fault-every must be at least 1")
     if args.latency_ms < 0:
         p.error("--latency-ms must not be negative")
     if args.temporal_ensemble is not None and (args.policy != "bc" or
                                                not args.temporal_ensemble >= 0):
         p.error("--temporal-ensemble M: for --policy bc, M >= 0")
+    if args.observation_keys is not None:
+        args.observation_keys = [k for k in args.observation_keys.split(",") if k]
+        if not args.observation_keys:
+            p.error("--observation-keys: name at least one key")
     if args.route and (args.policy not in ("bc", "dp") or args.checkpoint is not None):
         p.error("--route serves bc or dp checkpoints, one per task, instead of --checkpoint")
     return args

@@ -44,6 +44,11 @@ class DPPolicy(LearnedPolicy):
         meta["optional_keys"] = [streams.STEP_KEY, streams.EPISODE_KEY]
         return meta
 
+    def observation_keys(self):
+        """The checkpoint's inputs, and the step and episode keys that tell its streams apart."""
+        keys = self.model.bc_model.observation_keys(self.predictor.config)
+        return keys + [streams.STEP_KEY, streams.EPISODE_KEY]
+
     def reset(self):
         self.streams.clear()
 
