@@ -2,7 +2,7 @@
 
     scripts/bench_train.py [--views front,wrist] [--cues none|image|rays] [--image-size 64]
         [--batch-size 64] [--chunk 8] [--steps 40] [--threads 2] [--augmentation fused|loop]
-        [--json OUT]
+        [--profile N] [--json OUT]
 
 Trains the BC network of train_bc.py on synthetic data of the given shapes (the cost of a step
 does not depend on the pixel values) and times each part of every step: the batch (indexing
@@ -134,6 +134,24 @@ def loop_views(data, idx, pad, generator):
             for v, r in zip(data["views"], data["rays"])]
 
 
+def profile_operators(model, opt, views_of, data, state, targets, args, rng, gen):
+    """The --profile most expensive torch operators over 10 more training steps, by their own
+    CPU time (children excluded): [{name, self_ms_per_step, share}]."""
+    steps = 10
+    with torch.autograd.profiler.profile() as prof:
+        for _ in range(steps):
+            idx = np.sort(rng.choice(args.samples, args.batch_size, replace=False))
+            loss = F.mse_loss(model(views_of(data, idx, args.shift, gen), state[idx]), targets[idx])
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            opt.step()
+    events = prof.key_averages()
+    total = sum(e.self_cpu_time_total for e in events)
+    top = sorted(events, key=lambda e: e.self_cpu_time_total, reverse=True)[:args.profile]
+    return [{"name": e.key, "self_ms_per_step": e.self_cpu_time_total / 1e3 / steps,
+             "share": e.self_cpu_time_total / total} for e in top]
+
+
 def run(args):
     torch.set_num_threads(args.threads)
     torch.manual_seed(0)
@@ -170,6 +188,8 @@ def run(args):
             for k, dt in zip(parts, (t1 - t0, t2 - t1, t3 - t2, t4 - t3)):
                 parts[k] += dt
     step_s = sum(parts.values()) / args.steps
+    operators = profile_operators(model, opt, views_of, data, state, targets, args, rng, gen) \
+        if args.profile else []
     flops = forward_flops(model, views, state[idx])
     views_per_sample = len(config["views"])
     train_flops = 3 * flops["total"] - flops["first_conv"]
@@ -187,6 +207,7 @@ def run(args):
         "train_mflops_per_sample": train_flops / 1e6,
         "achieved_gflops": samples_per_s * train_flops / 1e9,
         "machine": machine,
+        "operators": operators,
         "numerics": numerics.provenance(),
     }
 
@@ -201,6 +222,11 @@ def print_result(r):
     print("| --- | --- | --- |")
     for k in ("batch", "forward", "backward", "optimizer", "total"):
         print(f"| {k} | {ms[k]:.2f} | {100 * ms[k] / ms['total']:.0f} % |")
+    if r["operators"]:
+        print("| operator (own time) | ms per step | share |")
+        print("| --- | --- | --- |")
+        for o in r["operators"]:
+            print(f"| {o['name']} | {o['self_ms_per_step']:.2f} | {100 * o['share']:.0f} % |")
     m = r["machine"]
     print(f"samples/s {r['samples_per_s']:.0f}; {r['train_mflops_per_sample']:.1f} MFLOP per "
           f"training sample ({r['forward_mflops_per_sample']:.1f} forward) -> "
@@ -223,6 +249,9 @@ def main(argv=None):
     p.add_argument("--warmup", type=int, default=5, help="untimed steps first")
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--augmentation", choices=("fused", "loop"), default="fused")
+    p.add_argument("--profile", type=int, default=0, metavar="N",
+                   help="also list the N torch operators that take the most time (10 more steps "
+                        "under torch's profiler)")
     p.add_argument("--json", help="also write the figures here")
     args = p.parse_args(argv)
     args.views = [v for v in args.views.split(",") if v]
