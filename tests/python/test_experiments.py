@@ -641,3 +641,25 @@ def test_a_multitask_variant_trains_one_model_on_every_tasks_data(quick_runs, tm
                            BINARY], capture_output=True, text=True, timeout=60,
                           env={**os.environ, "AXISBENCH_ROOT": str(ROOT)})
     assert proc.returncode == 2 and "tasks.close_pot.train: one model for every task" in proc.stderr
+
+
+def test_a_task_study_has_a_stage_table_per_task_under_its_own_stage_names(quick_runs):
+    """reference_curves --quick: three tasks with three different stage lists, each task's rows
+    under a header naming that task's stages (tasks/stages/TASK.json), in task order."""
+    out, _, _ = quick_run_of(quick_runs, "reference_curves")
+    spec = json.loads((ROOT / "experiments" / "reference_curves.json").read_text())
+    lines = (out / "summary.md").read_text().splitlines()
+    start = next(i for i, l in enumerate(lines) if l.startswith("Task stages"))
+    headers = []
+    for i, l in enumerate(lines[start:], start):
+        if l.startswith("## "):
+            break
+        if l.startswith("| policy | positions |"):
+            headers.append((l, lines[i + 2]))  # the header and its first row
+    assert len(headers) == len(spec["tasks"])
+    for (header, first), task in zip(headers, spec["tasks"]):
+        names = [st["name"] for st in
+                 json.loads((ROOT / "tasks" / "stages" / f"{task}.json").read_text())["stages"]]
+        assert header == "| policy | positions | " + " | ".join(names) + " | mean progress |"
+        assert first.startswith(f"| {task}: ")
+        assert first.count("|") == header.count("|")

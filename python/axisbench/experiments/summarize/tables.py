@@ -110,12 +110,16 @@ def stage_markdown(rows, splits):
     funnels = [(label, b["funnels"]) for label, b in rows if "funnels" in b]
     if not funnels:
         return []
-    names = [st["name"] for st in next(iter(funnels[0][1].values()))["stages"]]
     md = ["", "Task stages (pooled over seeds; each stage's episodes reached, in brackets the rate "
-          "given the stage before; the last stage is the task's success):", "",
-          "| policy | positions | " + " | ".join(names) + " | mean progress |",
-          "| --- | --- |" + " --- |" * (len(names) + 1)]
+          "given the stage before; the last stage is the task's success):"]
+    names = None
     for label, f in funnels:
+        # A table per run of policies with the same stages (a task study: one per task).
+        own = [st["name"] for st in next(iter(f.values()))["stages"]]
+        if own != names:
+            names = own
+            md += ["", "| policy | positions | " + " | ".join(names) + " | mean progress |",
+                   "| --- | --- |" + " --- |" * (len(names) + 1)]
         for s in splits:
             if s not in f or f[s]["episodes"] == 0:
                 continue
