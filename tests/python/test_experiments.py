@@ -577,9 +577,9 @@ def test_bc_snapshots_of_one_run_are_evaluated_as_variants(tmp_path):
     evaluation on its own checkpoint, whose facts say how many steps it had."""
     spec = json.loads((ROOT / "experiments" / "reference_curves.json").read_text())
     spec["name"] = "bcsnap"
-    spec["datasets"] = {"pick_up_bowl_lift": dict(spec["datasets"]["pick_up_bowl_lift"],
-                                                  episodes=1, workers=1)}
-    spec["tasks"] = {"pick_up_bowl_lift": {}}
+    task = next(iter(spec["datasets"]))
+    spec["datasets"] = {task: dict(spec["datasets"][task], episodes=1, workers=1)}
+    spec["tasks"] = {task: {}}
     spec["train"].update(image_size=24, batch_size=16)
     spec["variants"] = [
         {"name": "s2", "views": ["front"], "train": {"steps": 2, "snapshot_of": "s5"}},
@@ -595,11 +595,11 @@ def test_bc_snapshots_of_one_run_are_evaluated_as_variants(tmp_path):
     assert proc.returncode == 0, proc.stdout + proc.stderr
     stages = json.loads((tmp_path / "out" / "stages.json").read_text())
     assert [s["name"] for s in stages if s["kind"] == "models"] == [
-        "train pick_up_bowl_lift-s5 seed 0"]
+        f"train {task}-s5 seed 0"]
     served = {json.loads(p.read_text())["name"]: json.loads(p.read_text())["model_file"]
               for p in (tmp_path / "cache" / "runs").glob("*/done.json")}
-    assert served == {"eval validation pick_up_bowl_lift-s2 seed 0": "model_step2.pt",
-                      "eval validation pick_up_bowl_lift-s5 seed 0": "model.pt"}
+    assert served == {f"eval validation {task}-s2 seed 0": "model_step2.pt",
+                      f"eval validation {task}-s5 seed 0": "model.pt"}
     model_dir = next((tmp_path / "cache" / "models").glob("*/model.pt")).parent
     snap = json.loads((model_dir / "model_step2.json").read_text())
     last = json.loads((model_dir / "model.json").read_text())
@@ -618,7 +618,7 @@ def test_bc_snapshots_of_one_run_are_evaluated_as_variants(tmp_path):
     proc = subprocess.run(["/usr/bin/python3", str(RUN), str(study), "--dry-run", "--binary",
                            BINARY], capture_output=True, text=True, timeout=60,
                           env={**os.environ, "AXISBENCH_ROOT": str(ROOT)})
-    assert proc.returncode == 2 and "'pick_up_bowl_lift-s5' trains 5 steps, not 7" in proc.stderr
+    assert proc.returncode == 2 and f"'{task}-s5' trains 5 steps, not 7" in proc.stderr
 
 
 def test_a_multitask_variant_trains_one_model_on_every_tasks_data(quick_runs, tmp_path):
@@ -629,7 +629,7 @@ def test_a_multitask_variant_trains_one_model_on_every_tasks_data(quick_runs, tm
     spec = json.loads((ROOT / "experiments" / "reference_multitask.json").read_text())
     stages = json.loads((out / "stages.json").read_text())
     models = [s for s in stages if s["kind"] == "models"]
-    assert [s["name"] for s in models] == ["train mt_s30000 (multi-task, 10 datasets) seed 0"]
+    assert [s["name"] for s in models] == ["train mt_s15000 (multi-task, 10 datasets) seed 0"]
     log = (cache / "models" / models[0]["key"] / "log.txt").read_text()
     assert f"of {len(spec['tasks'])} tasks (10 files)" in log
     served = {json.loads(p.read_text())["meta"]["model"] for p in (cache / "runs").glob("*/done.json")}
