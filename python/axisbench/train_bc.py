@@ -234,24 +234,26 @@ def augmented_views(data, idx, pad: int, generator: torch.Generator) -> list:
     (len(idx), C [+ R], S, S) float32 tensor, images in [0, 1] then rays, each sample shifted
     as random_shift shifts it (one offset draw per view, in view order), bit for bit.
 
-    The shift is one gather from the uint8 dataset: replicating the edges and cropping is
-    reading row clamp(y + oy - pad) and column clamp(x + ox - pad), so the samples, the crop and
-    the padding are a single fancy index, and only the crop is converted to float."""
+    The crop is taken from the uint8 images (a quarter of the float bytes), edge-padded as a
+    batch and cut one view of the padded array per sample; only the crop is converted to float.
+    (A single fancy index over samples, rows and columns is exact too, but twice as slow as
+    per-sample slicing here: scripts/bench_train.py.)"""
     if pad <= 0:
         return [bc_model.images_to_tensor(v[idx], None if r is None else r[idx])
                 for v, r in zip(data["views"], data["rays"])]
     out = []
     for v, r in zip(data["views"], data["rays"]):
-        n, h, w = len(idx), v.shape[1], v.shape[2]
-        offsets = torch.randint(0, 2 * pad + 1, (n, 2), generator=generator).numpy()
-        rows = np.clip(offsets[:, :1] - pad + np.arange(h), 0, h - 1)[:, :, None]
-        cols = np.clip(offsets[:, 1:] - pad + np.arange(w), 0, w - 1)[:, None, :]
-        sample = np.asarray(idx)[:, None, None]
-        x = torch.from_numpy(v[sample, rows, cols]).permute(0, 3, 1, 2).contiguous()
-        x = x.float().div_(255.0)
+        h, w = v.shape[1], v.shape[2]
+        offsets = torch.randint(0, 2 * pad + 1, (len(idx), 2), generator=generator).tolist()
+
+        def crops(a):
+            padded = np.pad(a[idx], ((0, 0), (pad, pad), (pad, pad), (0, 0)), mode="edge")
+            cut = np.stack([padded[i, oy:oy + h, ox:ox + w] for i, (oy, ox) in enumerate(offsets)])
+            return torch.from_numpy(cut).permute(0, 3, 1, 2).contiguous()
+
+        x = crops(v).float().div_(255.0)
         if r is not None:
-            rays = torch.from_numpy(r[sample, rows, cols]).permute(0, 3, 1, 2).contiguous()
-            x = torch.cat([x, rays], dim=1)
+            x = torch.cat([x, crops(r)], dim=1)
         out.append(x)
     return out
 

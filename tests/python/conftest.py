@@ -68,3 +68,20 @@ def demo_observation(obs, t):
         "observation/state": np.concatenate([obs["ee_pos"][t], obs["ee_ori"][t],
                                              obs["gripper_states"][t]]).astype(np.float32),
     }
+
+
+def eval_run(task, sweep, out, url, *extra, timeout=300):
+    """`axisbench eval` of `task` over the sweep file `sweep` against the server at `url`
+    (quiet), -> (exit code, stderr lines)."""
+    import subprocess
+    p = subprocess.run([BINARY, "eval", "--task", str(task), "--sweep", str(sweep), "--policy",
+                        url, "--out", str(out), "--quiet", *map(str, extra)],
+                       capture_output=True, text=True, timeout=timeout)
+    return p.returncode, p.stderr.splitlines()
+
+
+def episode_outcomes(out):
+    """{index: (success, steps, actions_hash, error)} of a run directory's episodes.jsonl."""
+    import json
+    recs = [json.loads(l) for l in (out / "episodes.jsonl").read_text().splitlines() if l]
+    return {r["index"]: (r["success"], r["steps"], r["actions_hash"], r["error"]) for r in recs}

@@ -6,10 +6,10 @@ server that does not take batches is refused before anything starts."""
 
 import json
 import pathlib
-import subprocess
 
 import pytest
-from conftest import BINARY, ROOT, policy_server as server  # noqa: E402
+from conftest import (BINARY, ROOT, episode_outcomes, eval_run,  # noqa: E402
+                      policy_server as server)
 
 TASK = str(ROOT / "tasks/pick_up_bowl.json")
 RUN_TIMEOUT_S = 300
@@ -30,16 +30,7 @@ def sweep(tmp_path_factory):
 
 
 def run_eval(sweep, out, url, *extra):
-    p = subprocess.run([BINARY, "eval", "--task", TASK, "--sweep", sweep, "--policy", url,
-                        "--out", str(out), "--quiet", *extra],
-                       capture_output=True, text=True, timeout=RUN_TIMEOUT_S)
-    return p.returncode, p.stderr.splitlines()
-
-
-def records(out):
-    """{index: (success, steps, actions_hash, error)} of a run directory."""
-    recs = [json.loads(l) for l in (out / "episodes.jsonl").read_text().splitlines() if l]
-    return {r["index"]: (r["success"], r["steps"], r["actions_hash"], r["error"]) for r in recs}
+    return eval_run(TASK, sweep, out, url, *extra, timeout=RUN_TIMEOUT_S)
 
 
 def test_outcomes_do_not_depend_on_batch_workers_or_shard(tmp_path, sweep):
@@ -49,13 +40,13 @@ def test_outcomes_do_not_depend_on_batch_workers_or_shard(tmp_path, sweep):
             out = tmp_path / f"k{k}_w{workers}"
             code, err = run_eval(sweep, out, url, "--batch", k, "--workers", workers)
             assert code == 0, err
-            runs[(k, workers)] = records(out)
+            runs[(k, workers)] = episode_outcomes(out)
         sharded = {}
         for shard in ("0/2", "1/2"):
             out = tmp_path / f"shard{shard[0]}"
             code, err = run_eval(sweep, out, url, "--batch", "4", "--shard", shard)
             assert code == 0, err
-            sharded.update(records(out))
+            sharded.update(episode_outcomes(out))
         runs[("4", "shards")] = sharded
     reference = runs[("1", "1")]
     assert len(reference) == 12
@@ -97,7 +88,7 @@ def test_a_bad_batched_reply_fails_exactly_its_episodes(tmp_path, sweep, fault, 
                 "--fault-entry", "1") as url:
         code, err = run_eval(sweep, out, url, "--batch", "4", "--request-timeout", "2")
         assert code == 0, err  # one failed request is not three in a row: the worker goes on
-        recs = records(out)
+        recs = episode_outcomes(out)
         assert len(recs) == 12
         failed = {i: r[3] for i, r in recs.items() if r[3] is not None}
         assert len(failed) == errors, failed
@@ -106,7 +97,7 @@ def test_a_bad_batched_reply_fails_exactly_its_episodes(tmp_path, sweep, fault, 
         # The rerun finishes them, and they end as they would have.
         code, err = run_eval(sweep, out, url, "--batch", "4")
         assert code == 0, err
-    rerun = records(out)
+    rerun = episode_outcomes(out)
     assert all(rerun[i][0] and rerun[i][3] is None for i in failed), rerun
 
 
@@ -128,7 +119,7 @@ def test_a_bad_entry_in_every_other_request_fails_its_episode_alone(tmp_path, sw
                 "--fault-every", "2", "--fault-count", "6", "--fault-log", str(log)) as url:
         code, err = run_eval(sweep, out, url, "--batch", batch)
     assert code == 0, err  # the whole sweep, in one go
-    recs = records(out)
+    recs = episode_outcomes(out)
     assert len(recs) == 12
     poisoned = fault_log_episodes(log)
     assert len(poisoned) == 6 and len(set(poisoned)) == 6, poisoned
@@ -153,5 +144,5 @@ def test_a_server_that_fails_every_entry_stops_the_worker(tmp_path, sweep, fault
     assert err[-1].startswith("axisbench: error: eval stopped early: worker 0: 3 policy requests "
                               "in a row failed for every episode they held (last: "), err
     assert message in err[-1] and "rerun with the same --out" in err[-1], err
-    recs = records(out)
+    recs = episode_outcomes(out)
     assert len(recs) == 6 and all(r[3] is not None for r in recs.values()), recs

@@ -37,6 +37,21 @@ def run(study, out, cache, *extra, check=True):
     return proc
 
 
+def run_at_its_settings(study, out, cache):
+    """The study file run without --quick (a test's own tiny file), into out and cache."""
+    return subprocess.run(["/usr/bin/python3", str(RUN), str(study), "--out", str(out),
+                           "--cache", str(cache), "--binary", BINARY],
+                          capture_output=True, text=True, timeout=RUN_TIMEOUT_S,
+                          env={**os.environ, "AXISBENCH_ROOT": str(ROOT)})
+
+
+def dry_run(study):
+    """run.py --dry-run of the study file: what it would run, or its refusal (exit 2)."""
+    return subprocess.run(["/usr/bin/python3", str(RUN), str(study), "--dry-run", "--binary",
+                           BINARY], capture_output=True, text=True, timeout=60,
+                          env={**os.environ, "AXISBENCH_ROOT": str(ROOT)})
+
+
 def ran(out):
     return sorted(s["name"] for s in json.loads((out / "stages.json").read_text()) if s["ran"])
 
@@ -550,10 +565,7 @@ def test_dp_snapshots_of_one_run_are_evaluated_as_variants(tmp_path):
     spec["plots"] = []
     study = tmp_path / "snap.json"
     study.write_text(json.dumps(spec))
-    proc = subprocess.run(["/usr/bin/python3", str(RUN), str(study), "--out", str(tmp_path / "out"),
-                           "--cache", str(tmp_path / "cache"), "--binary", BINARY],
-                          capture_output=True, text=True, timeout=RUN_TIMEOUT_S,
-                          env={**os.environ, "AXISBENCH_ROOT": str(ROOT)})
+    proc = run_at_its_settings(study, tmp_path / "out", tmp_path / "cache")
     assert proc.returncode == 0, proc.stdout + proc.stderr
     stages = json.loads((tmp_path / "out" / "stages.json").read_text())
     assert sorted(s["name"] for s in stages if s["kind"] == "models") == [
@@ -565,9 +577,7 @@ def test_dp_snapshots_of_one_run_are_evaluated_as_variants(tmp_path):
     # A snapshot the run does not write is named.
     spec["variants"][0]["train"]["steps"] = 3
     study.write_text(json.dumps(spec))
-    proc = subprocess.run(["/usr/bin/python3", str(RUN), str(study), "--dry-run", "--binary",
-                           BINARY], capture_output=True, text=True, timeout=60,
-                          env={**os.environ, "AXISBENCH_ROOT": str(ROOT)})
+    proc = dry_run(study)
     assert proc.returncode == 2 and "'s4' writes no snapshot at step 3" in proc.stderr
 
 
@@ -588,10 +598,7 @@ def test_bc_snapshots_of_one_run_are_evaluated_as_variants(tmp_path):
     spec["plots"] = []
     study = tmp_path / "bcsnap.json"
     study.write_text(json.dumps(spec))
-    proc = subprocess.run(["/usr/bin/python3", str(RUN), str(study), "--out", str(tmp_path / "out"),
-                           "--cache", str(tmp_path / "cache"), "--binary", BINARY],
-                          capture_output=True, text=True, timeout=RUN_TIMEOUT_S,
-                          env={**os.environ, "AXISBENCH_ROOT": str(ROOT)})
+    proc = run_at_its_settings(study, tmp_path / "out", tmp_path / "cache")
     assert proc.returncode == 0, proc.stdout + proc.stderr
     stages = json.loads((tmp_path / "out" / "stages.json").read_text())
     assert [s["name"] for s in stages if s["kind"] == "models"] == [
@@ -609,15 +616,11 @@ def test_bc_snapshots_of_one_run_are_evaluated_as_variants(tmp_path):
     spec["variants"][1]["train"]["snapshots"] = [2, 7]
     spec["variants"][0]["train"]["steps"] = 7
     study.write_text(json.dumps(spec))
-    proc = subprocess.run(["/usr/bin/python3", str(RUN), str(study), "--dry-run", "--binary",
-                           BINARY], capture_output=True, text=True, timeout=60,
-                          env={**os.environ, "AXISBENCH_ROOT": str(ROOT)})
+    proc = dry_run(study)
     assert proc.returncode == 2, proc.stdout + proc.stderr and "7 is not below the run's 5 steps" in proc.stderr
     spec["variants"][1]["train"]["snapshots"] = [2]
     study.write_text(json.dumps(spec))
-    proc = subprocess.run(["/usr/bin/python3", str(RUN), str(study), "--dry-run", "--binary",
-                           BINARY], capture_output=True, text=True, timeout=60,
-                          env={**os.environ, "AXISBENCH_ROOT": str(ROOT)})
+    proc = dry_run(study)
     assert proc.returncode == 2 and f"'{task}-s5' trains 5 steps, not 7" in proc.stderr
 
 
@@ -637,9 +640,7 @@ def test_a_multitask_variant_trains_one_model_on_every_tasks_data(quick_runs, tm
     spec["tasks"]["close_pot"]["train"] = {"epochs": 3}
     study = tmp_path / "mt.json"
     study.write_text(json.dumps(spec))
-    proc = subprocess.run(["/usr/bin/python3", str(RUN), str(study), "--dry-run", "--binary",
-                           BINARY], capture_output=True, text=True, timeout=60,
-                          env={**os.environ, "AXISBENCH_ROOT": str(ROOT)})
+    proc = dry_run(study)
     assert proc.returncode == 2 and "tasks.close_pot.train: one model for every task" in proc.stderr
 
 

@@ -6,11 +6,11 @@ cannot send is refused before any worker starts. The harness's side of what it t
 
 import json
 import pathlib
-import subprocess
 
 import cv2
 import pytest
-from conftest import BINARY, ROOT, policy_server as server  # noqa: E402
+from conftest import (BINARY, ROOT, episode_outcomes, eval_run,  # noqa: E402
+                      policy_server as server)
 
 TASK = str(ROOT / "tasks/pick_up_bowl.json")
 RUN_TIMEOUT_S = 300
@@ -32,16 +32,7 @@ def sweep(tmp_path_factory):
 
 
 def run_eval(sweep, out, url, *extra):
-    p = subprocess.run([BINARY, "eval", "--task", TASK, "--sweep", sweep, "--policy", url,
-                        "--out", str(out), "--quiet", *extra],
-                       capture_output=True, text=True, timeout=RUN_TIMEOUT_S)
-    return p.returncode, p.stderr.splitlines()
-
-
-def outcomes(out):
-    """{index: (success, steps, actions_hash, error)} of a run directory."""
-    recs = [json.loads(l) for l in (out / "episodes.jsonl").read_text().splitlines() if l]
-    return {r["index"]: (r["success"], r["steps"], r["actions_hash"], r["error"]) for r in recs}
+    return eval_run(TASK, sweep, out, url, *extra, timeout=RUN_TIMEOUT_S)
 
 
 @pytest.mark.parametrize("batch", ["1", "4"])
@@ -53,7 +44,7 @@ def test_a_server_that_reads_two_keys_receives_those_alone_and_the_same_outcomes
         with server(*ORACLE, "--max-batch", "4", "--record-keys", keys_file, *advertised) as url:
             code, err = run_eval(sweep, tmp_path / name, url, "--batch", batch)
         assert code == 0, err
-        runs[name] = outcomes(tmp_path / name)
+        runs[name] = episode_outcomes(tmp_path / name)
         received[name] = set(json.loads(keys_file.read_text()))
     assert received["two"] == set(TWO_KEYS), received["two"]
     assert received["all"] > set(TWO_KEYS) and "observation/image" in received["all"]
