@@ -16,7 +16,7 @@ samples/s it trains at and the machine's limit is a number.
 
 --augmentation loop times the trainer's first augmentation (train_bc.random_shift: the float
 images padded and cropped one sample at a time), fused the one it trains with now
-(train_bc.augmented_views: the crop gathered from the uint8 arrays in one indexing step); the
+(train_bc.augmented_views: the crop cut from the edge-padded uint8 images, then converted); the
 two give the same tensors bit for bit (tests/python/test_bc.py), so the same weights.
 
 Run it on an otherwise idle machine: it is a benchmark.
