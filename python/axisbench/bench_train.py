@@ -191,7 +191,6 @@ def run(args):
     operators = profile_operators(model, opt, views_of, data, state, targets, args, rng, gen) \
         if args.profile else []
     flops = forward_flops(model, views, state[idx])
-    views_per_sample = len(config["views"])
     train_flops = 3 * flops["total"] - flops["first_conv"]
     model.eval()
     machine = machine_throughput(model, views)
@@ -199,8 +198,7 @@ def run(args):
     return {
         "config": {"views": config["views"], "cues": args.cues, "image_size": args.image_size,
                    "batch_size": args.batch_size, "chunk": args.chunk, "threads": args.threads,
-                   "augmentation": args.augmentation, "shift": args.shift,
-                   "views_per_sample": views_per_sample},
+                   "augmentation": args.augmentation, "shift": args.shift},
         "step_ms": {k: 1e3 * v / args.steps for k, v in parts.items()} | {"total": 1e3 * step_s},
         "samples_per_s": samples_per_s,
         "forward_mflops_per_sample": flops["total"] / 1e6,

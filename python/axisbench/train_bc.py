@@ -408,8 +408,7 @@ def parse_args(argv=None):
     if bc_model.rays_channels(args.config):
         args.config["ray_fusion"] = args.ray_fusion
     if len(args.demos) > 1:
-        args.prompts_of = [demo_prompt(path) for path in args.demos]
-        args.config["prompts"] = sorted(set(args.prompts_of))
+        args.config["prompts"] = sorted({demo_prompt(path) for path in args.demos})
     if args.policy == "dp":
         try:
             args.config = dp_model.config_from_args(args, args.config)
