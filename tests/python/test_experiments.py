@@ -6,6 +6,7 @@ AXISBENCH_STUDIES=stem[,stem...] runs only those study files (the tests of other
 import json
 import os
 import pathlib
+import shutil
 import subprocess
 import sys
 
@@ -170,6 +171,93 @@ def test_changing_one_variant_reruns_only_that_variant(quick_runs, tmp_path):
     seeds = spec["quick"]["seeds"]
     assert ran(out) == sorted([f"train axis_cue seed {s}" for s in seeds] +
                               [f"eval novel axis_cue seed {s}" for s in seeds])
+
+
+def test_a_harness_edit_rerecords_the_demos_and_finds_the_checkpoints_again(
+        quick_runs, tmp_path, monkeypatch):
+    """Checkpoints are keyed by their data's content: after an edit of the harness sources
+    (simulated: the digest of HARNESS_SOURCES changes) the demonstrations and evaluations run
+    again, every checkpoint is found in the cache, and the rerun episodes end as before."""
+    from axisbench.experiments import run as run_mod
+    from axisbench.experiments import study as study_mod
+    _, cache, _ = quick_run_of(quick_runs, "novel_position")
+    st = study_mod.load_study(ROOT / "experiments" / "novel_position.json", quick=True)
+    before = {s.name: s for s in run_mod.Runner(st, cache, BINARY, 2).stages}  # as run
+    edited = tmp_path / "cache"
+    shutil.copytree(cache, edited)
+    real = study_mod.tree_digest
+    monkeypatch.setattr(study_mod, "tree_digest", lambda folders, suffixes=None: real(
+        folders, suffixes) + ("+edited" if tuple(folders) == run_mod.HARNESS_SOURCES else ""))
+    runner = run_mod.Runner(st, edited, BINARY, 2)
+    runner.execute()
+    ran_now = {}
+    for s in runner.stages:
+        ran_now.setdefault(s.kind, []).append(s.ran)
+    assert all(ran_now["demos"]) and all(ran_now["runs"]), ran_now
+    assert not any(ran_now["models"]), ran_now
+    for s in runner.stages:
+        if s.kind != "runs":
+            continue
+        assert before[s.name].done, s.name
+        old = before[s.name].dir / "run" / "episodes.jsonl"
+        ends = [{r["index"]: (r["success"], r["steps"], r["actions_hash"]) for r in
+                 map(json.loads, f.read_text().splitlines())} for f in
+                (old, s.dir / "run" / "episodes.jsonl")]  # lines in the order episodes ended
+        assert ends[0] == ends[1], s.name
+
+
+def test_a_study_runs_a_seed_or_a_variant_at_a_time(tmp_path):
+    """--seeds and --variants keep those training seeds' or variants' stages (the same keys as in
+    the whole run) and refuse a seed or variant the study does not have, naming the ones it
+    has."""
+    study = ROOT / "experiments" / "tasks_single_view.json"
+
+    def stages(*extra):
+        proc = subprocess.run(["/usr/bin/python3", str(RUN), str(study), "--dry-run", "--binary",
+                               BINARY, "--cache", str(tmp_path), *extra], capture_output=True,
+                              text=True, timeout=60, env={**os.environ, "AXISBENCH_ROOT": str(ROOT)})
+        assert proc.returncode == 0, proc.stderr
+        return [line.split("] ", 1)[1] for line in proc.stdout.splitlines() if "] " in line]
+
+    whole, part = stages(), stages("--seeds", "1")
+    assert part and set(part) < set(whole)
+    assert all(" seed 1:" in x for x in part if x.startswith(("train", "eval")))
+    assert {x for x in whole if " seed 1:" in x} <= set(part)
+    part = stages("--variants", "baseline", "--seeds", "1,2")
+    assert part and set(part) < set(whole)
+    assert all("-baseline seed " in x and " seed 0:" not in x for x in part
+               if x.startswith(("train", "eval")))
+    assert {x for x in whole if "-baseline seed " in x and " seed 0:" not in x} <= set(part)
+    for flag, value, message in (
+            ("--seeds", "7", "--seeds: no training seed 7 (the study has 0, 1, 2)"),
+            ("--variants", "rays", "--variants: no variant named 'rays' (the study has baseline, "
+                                   "plucker, axis_cue)")):
+        proc = subprocess.run(["/usr/bin/python3", str(RUN), str(study), "--dry-run", flag, value,
+                               "--binary", BINARY], capture_output=True, text=True, timeout=60)
+        assert proc.returncode == 2 and message in proc.stderr, proc.stderr
+
+
+def test_the_dataset_digest_reads_the_content_not_the_file(tmp_path):
+    """Two recordings of one recipe have one digest (though HDF5 writes times into the file);
+    one changed value, or one attribute, changes it."""
+    import h5py
+    from axisbench.experiments.study import dataset_digest
+    files = []
+    for name in ("a", "b"):
+        files.append(tmp_path / f"{name}.hdf5")
+        subprocess.run([BINARY, "demo", "--task", str(ROOT / "tasks" / "pick_up_bowl.json"),
+                        "--episodes", "1", "--seed", "3", "--out",
+                        str(files[-1])], check=True, capture_output=True, timeout=300)
+    assert dataset_digest(files[0]) == dataset_digest(files[1])
+    changed = tmp_path / "c.hdf5"
+    shutil.copy(files[0], changed)
+    with h5py.File(changed, "r+") as f:
+        f["data/demo_0/actions"][0, 0] += 1e-6
+    assert dataset_digest(changed) != dataset_digest(files[0])
+    shutil.copy(files[0], changed)
+    with h5py.File(changed, "r+") as f:
+        f["data/demo_0"].attrs["seed"] = 1
+    assert dataset_digest(changed) != dataset_digest(files[0])
 
 
 def test_a_bad_study_key_is_named(tmp_path):

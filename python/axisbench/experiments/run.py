@@ -1,12 +1,15 @@
 """Runs a study file end to end: demonstrations, training, evaluation, summary.
 
     scripts/experiments/run.py experiments/<study>.json [--quick] [--out DIR] [--cache DIR]
-        [--binary AXISBENCH] [--workers N] [--dry-run] [--tasks T[,T...]]
+        [--binary AXISBENCH] [--workers N] [--dry-run] [--tasks T[,T...]] [--seeds S[,S...]]
+        [--variants V[,V...]]
     scripts/experiments/run.py experiments/<study>.json --merge PART [PART ...] [--out DIR]
 
 Every stage is cached under --cache (default results/.cache, gitignored) by the digest of what
 it depends on: a dataset by its recipe, the task file and the harness sources (src/, include/,
-robots/, tasks/assets/); a checkpoint by its dataset's key, the variant's views, cues and
+robots/, tasks/assets/); a checkpoint by its dataset's content (the digest of the recorded
+episodes, study.dataset_digest: a harness edit re-records the demonstrations, and where they come
+out the same the checkpoints trained on them are found again), the variant's views, cues and
 training settings, the seed and the training scripts; an evaluation run by the checkpoint's key
 (or the reference server's arguments), the effective sweep, the task file, the harness sources
 and the server script; a suite run (a study's `suite`) by the suite's sha256, its axes and shard,
@@ -88,9 +91,9 @@ SOURCE_COMMIT = source_commit()
 
 
 class Stage:
-    def __init__(self, kind, name, key, directory, action, meta):
+    def __init__(self, kind, name, key, directory, action, meta, deps=()):
         self.kind, self.name, self.key, self.dir = kind, name, key, directory
-        self.action, self.meta = action, meta
+        self.action, self.meta, self.deps = action, meta, list(deps)
         self.ran, self.wall_s = False, None
 
     @property
@@ -117,22 +120,37 @@ class Runner:
         self.server_digest = study_mod.key(study_mod.tree_digest((SERVER_PACKAGE,), (".py",)),
                                            *[study_mod.file_digest(p) for p in SERVER_SCRIPTS])
         self.dp_digest = study_mod.key(*[study_mod.file_digest(p) for p in DP_SCRIPTS])
-        self.stages = []
-        self.datasets, self.models, self.runs, self.suite_runs = {}, {}, {}, {}
         self.plan()
 
+    def data_key(self, ds):
+        """What a checkpoint is keyed by for dataset stage `ds`: its content digest once it is
+        recorded; before, a placeholder (the stage's own key), and the plan is made again after
+        the demonstrations (self.pending)."""
+        if not ds.done:
+            self.pending = True
+            return ("recipe", ds.key)
+        record = ds.recorded()
+        if "content" in record:
+            return ("content", record["content"])
+        stored = ds.dir / "content.json"  # recorded before the runner kept the digest
+        if not stored.exists():
+            stored.write_text(json.dumps(study_mod.dataset_digest(ds.dir / "demos.hdf5")))
+        return ("content", json.loads(stored.read_text()))
+
     # ---- the plan: every stage with its key, before anything runs ----
-    def add(self, kind, name, key, action, meta):
+    def add(self, kind, name, key, action, meta, deps=()):
         same = next((s for s in self.stages if s.kind == kind and s.key == key), None)
         if same is not None:  # e.g. a DP's frozen encoder that is also a BC variant
             return same
         d = self.cache / kind / key
-        s = Stage(kind, name, key, d, action, meta)
+        s = Stage(kind, name, key, d, action, meta, deps)
         self.stages.append(s)
         return s
 
     def plan(self):
         st = self.study
+        self.stages, self.pending = [], False
+        self.datasets, self.models, self.runs, self.suite_runs = {}, {}, {}, {}
         for name, recipe in st["datasets"].items():
             k = study_mod.key("dataset", recipe, study_mod.file_digest(recipe["task"]), self.harness)
             self.datasets[name] = self.add("demos", f"demos {name} ({recipe['episodes']} episodes)",
@@ -152,8 +170,8 @@ class Runner:
                 if v["train"].get("policy", "bc") == "dp":
                     self.models[(v["name"], seed)] = self.plan_dp(v, seed, ds)
                     continue
-                k = study_mod.key("model", ds.key, v["views"], v["cues"], v["train"], seed,
-                                  self.train_digest)
+                k = study_mod.key("model", self.data_key(ds), v["views"], v["cues"], v["train"],
+                                  seed, self.train_digest)
                 self.models[(v["name"], seed)] = self.add(
                     "models", f"train {v['name']} seed {seed}", k, self.train,
                     {"variant": v["name"], "seed": seed, "dataset": ds.key})
@@ -178,7 +196,7 @@ class Runner:
                     self.runs[(e["name"], v["name"], seed)] = self.add(
                         "runs", f"eval {e['name']} {v['name']} seed {seed}", k, self.evaluate,
                         {"eval": e["name"], "variant": v["name"], "seed": seed, "model": m.key,
-                         "task": task, "sweep": sweep})
+                         "task": task, "sweep": sweep}, deps=[m])
             for r in st["references"]:
                 if e["name"] not in r["evals"]:
                     continue
@@ -193,6 +211,31 @@ class Runner:
 
         if "suite" in st:
             self.plan_suite(st["suite"])
+        self.order()
+
+    def order(self):
+        """The demonstrations first, then each checkpoint followed by the evaluations whose last
+        checkpoint it is, so that a run's results, and a suite's scorecard, come as soon as
+        their checkpoints do (a study cut short has finished what it could); the reference
+        servers' runs last. Checkpoints go by training seed, then by variant (a study with tasks:
+        its own variant, every task's checkpoint of it together). The order changes no result."""
+        bases = list(dict.fromkeys(v.get("base", v["name"]) for v in self.study["variants"]))
+        base_of = {v["name"]: v.get("base", v["name"]) for v in self.study["variants"]}
+        seeds = self.study["seeds"]
+        models = [s for s in self.stages if s.kind == "models"]
+        models.sort(key=lambda m: (seeds.index(m.meta["seed"]),
+                                   bases.index(base_of[m.meta["variant"]])))  # a stable sort
+        after = {id(m): [] for m in models}
+        last = []
+        for s in self.stages:
+            if s.kind in ("runs", "suites"):
+                deps = [m for m in s.deps if id(m) in after]
+                if deps:
+                    after[id(max(deps, key=models.index))].append(s)
+                else:
+                    last.append(s)
+        self.stages = ([s for s in self.stages if s.kind == "demos"] +
+                       [x for m in models for x in [m] + after[id(m)]] + last)
 
     def plan_suite(self, suite):
         """One stage per base variant and seed: its per-task checkpoints on the frozen suite."""
@@ -211,15 +254,17 @@ class Runner:
                 self.suite_runs[(base, seed)] = self.add(
                     "suites", f"suite {suite['name']} {base} seed {seed}", k, self.run_suite,
                     {"variant": base, "label": first["variant_label"], "seed": seed,
-                     "routes": routes, "policy": first["train"].get("policy", "bc")})
+                     "routes": routes, "policy": first["train"].get("policy", "bc")},
+                    deps=[self.models[(n, seed)] for n in routes.values()])
 
     def plan_multitask(self, v, seed):
         """A multi-task variant's one model: every task's dataset (each once, in task order),
         the variant's settings (the same for every task: study.py refuses per-task ones)."""
         keys = list(dict.fromkeys(self.datasets[x["dataset"]].key for x in self.study["variants"]
                                   if x.get("base") == v["base"]))
-        k = study_mod.key("model", keys, v["views"], v["cues"], v["train"], seed,
-                          self.train_digest, "multitask")
+        by_key = {d.key: d for d in self.datasets.values()}
+        k = study_mod.key("model", [self.data_key(by_key[x]) for x in keys], v["views"],
+                          v["cues"], v["train"], seed, self.train_digest, "multitask")
         return self.add("models", f"train {v['base']} (multi-task, {len(keys)} datasets) seed "
                         f"{seed}", k, self.train,
                         {"variant": v["name"], "seed": seed, "datasets": keys})
@@ -230,12 +275,12 @@ class Runner:
         encoder = None
         frozen = v["train"].get("frozen_encoder")
         if frozen is not None:
-            bk = study_mod.key("model", ds.key, v["views"], v["cues"], frozen, seed,
+            bk = study_mod.key("model", self.data_key(ds), v["views"], v["cues"], frozen, seed,
                                self.train_digest)
             encoder = self.add("models", f"train {v['name']} encoder (bc) seed {seed}", bk,
                                self.train, {"variant": v["name"], "seed": seed,
                                             "dataset": ds.key, "settings": frozen})
-        k = study_mod.key("model", ds.key, v["views"], v["cues"], v["train"], seed,
+        k = study_mod.key("model", self.data_key(ds), v["views"], v["cues"], v["train"], seed,
                           self.train_digest, self.dp_digest, encoder and encoder.key)
         return self.add("models", f"train {v['name']} seed {seed}", k, self.train,
                         {"variant": v["name"], "seed": seed, "dataset": ds.key,
@@ -265,7 +310,8 @@ class Runner:
             cmd += ["--cues", ",".join(r["cues"])]
         run_logged(cmd, stage.dir / "log.txt")
         run_logged([PY, ROOT / "scripts/inspect_demos.py", out], stage.dir / "log.txt")
-        return {"expert": summarize.read.demo_facts(stage.dir / "demo.json")}
+        return {"expert": summarize.read.demo_facts(stage.dir / "demo.json"),
+                "content": study_mod.dataset_digest(out)}
 
     def train(self, stage):
         v = next(x for x in self.study["variants"] if x["name"] == stage.meta["variant"])
@@ -356,14 +402,29 @@ class Runner:
     def execute(self, dry_run=False):
         todo = [s for s in self.stages if not s.done]
         total = len(self.stages)
+        waiting = sum(not d.done for d in self.datasets.values())
         print(f"run: {self.study['name']}{' (quick)' if self.study['quick_mode'] else ''}: "
-              f"{total} stages, {total - len(todo)} cached, {len(todo)} to run", flush=True)
+              f"{total} stages, {total - len(todo)} cached, {len(todo)} to run"
+              + (f" (checkpoints are keyed by their data: what is cached of them is known once "
+                 f"{waiting} datasets are recorded)" if self.pending else ""), flush=True)
         if dry_run:
             for i, s in enumerate(self.stages, 1):
                 print(f"[{i:>3}/{total}] {s.name}: {'cached' if s.done else 'to run'} ({s.key})")
             return
         spent = {}  # kind -> wall seconds of the stages run now
-        for i, s in enumerate(self.stages, 1):
+        i = 0
+        while i < len(self.stages):
+            s = self.stages[i]
+            i += 1
+            if s.kind != "demos" and self.pending:  # every dataset is recorded: key by content
+                ran = {x.key: (x.ran, x.wall_s) for x in self.stages if x.kind == "demos"}
+                self.plan()
+                for x in self.stages:
+                    x.ran, x.wall_s = ran.get(x.key, (x.ran, x.wall_s))
+                s = self.stages[i - 1]  # the demonstrations come first in either plan
+                found = sum(x.done for x in self.stages[i - 1:])
+                print(f"run: the datasets are recorded; {found} of the later stages are cached",
+                      flush=True)
             if s.done:
                 s.wall_s = s.recorded()["wall_s"]
                 print(f"[{i:>3}/{total}] {s.name}: cached ({s.wall_s:.1f} s when run)", flush=True)
@@ -407,24 +468,40 @@ def main(argv=None):
     p.add_argument("--tasks", default=None, metavar="T[,T...]",
                    help="only these of the study's tasks (a study run in parts; the summary "
                         "goes to results/tmp/<study>_<tasks>)")
+    p.add_argument("--seeds", default=None, metavar="S[,S...]",
+                   help="only these of the study's training seeds (a study run a seed at a "
+                        "time, its suite runs included; the summary goes to "
+                        "results/tmp/<study>_seeds<S>)")
+    p.add_argument("--variants", default=None, metavar="V[,V...]",
+                   help="only these of the study's variants (a study run a variant at a time, "
+                        "its suite runs included; the summary goes to results/tmp/<study>_<V>)")
     p.add_argument("--merge", nargs="+", type=pathlib.Path, default=None, metavar="PART",
                    help="run nothing: join the summaries of the study's parts (output folders "
                         "of --tasks runs, perhaps from other machines) into one, in --out")
     args = p.parse_args(argv)
-    if args.merge and args.tasks is not None:
-        p.error("--merge joins the parts of the whole study: leave out --tasks")
+    if args.merge and (args.tasks, args.seeds, args.variants) != (None, None, None):
+        p.error("--merge joins the parts of the whole study: leave out --tasks, --seeds and "
+                "--variants")
+    variants = [v for v in args.variants.split(",") if v] if args.variants is not None else None
     only = [t for t in args.tasks.split(",") if t] if args.tasks is not None else None
     try:
-        st = study_mod.load_study(args.study, quick=args.quick, only_tasks=only)
+        seeds = None if args.seeds is None else [int(x) for x in args.seeds.split(",") if x]
+    except ValueError:
+        p.error(f"--seeds: expected integers separated by commas, got '{args.seeds}'")
+    try:
+        st = study_mod.load_study(args.study, quick=args.quick, only_tasks=only,
+                                  only_seeds=seeds, only_variants=variants)
     except study_mod.StudyError as e:
         print(f"run: {e}", file=sys.stderr)
         return 2
     if not pathlib.Path(args.binary).is_file():
         print(f"run: no axisbench binary at {args.binary} (run scripts/build.sh)", file=sys.stderr)
         return 2
-    part = f"{st['name']}_{'+'.join(only)}" if only else st["name"]
+    part = "_".join([st["name"]] + (["+".join(only)] if only else []) +
+                    (["+".join(variants)] if variants else []) +
+                    ([f"seeds{'+'.join(map(str, seeds))}"] if seeds is not None else []))
     out = args.out or (ROOT / "results" / "tmp" / f"{part}_quick" if args.quick
-                       else ROOT / "results" / "tmp" / part if only
+                       else ROOT / "results" / "tmp" / part if part != st["name"]
                        else ROOT / "results" / st["name"])
     if args.merge:
         try:

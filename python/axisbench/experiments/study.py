@@ -88,11 +88,13 @@ def resolve(path):
     return p if p.is_absolute() else ROOT / p
 
 
-def load_study(path, quick=False, only_tasks=None):
+def load_study(path, quick=False, only_tasks=None, only_seeds=None, only_variants=None):
     """The study at `path`, validated, with defaults filled in and (quick) the quick patch
     applied; `only_tasks` (names) keeps those of its tasks and the datasets they use, so that a
-    study runs a task at a time (each stage's cache key is the same either way). Raises
-    StudyError."""
+    study runs a task at a time, and `only_seeds` those of its training seeds, so that it runs a
+    seed at a time, and `only_variants` (the study's own variant names) those variants, so that
+    it runs a variant at a time; comparisons and plots of the others are left out (each stage's
+    cache key is the same either way). Raises StudyError."""
     path = pathlib.Path(path)
     try:
         raw = json.loads(path.read_text())
@@ -144,6 +146,12 @@ def load_study(path, quick=False, only_tasks=None):
         raise StudyError(f"{w}: seeds: expected a non-empty list of non-negative integers")
     if quick and "seeds" in study["quick"]:
         study["seeds"] = list(study["quick"]["seeds"])
+    if only_seeds is not None:
+        unknown = [x for x in only_seeds if x not in study["seeds"]]
+        if unknown or not only_seeds:
+            raise StudyError(f"{w}: --seeds: no training seed {(unknown or [''])[0]} (the study "
+                             f"has {', '.join(map(str, study['seeds']))})")
+        study["seeds"] = [x for x in study["seeds"] if x in only_seeds]
 
     if not isinstance(study["variants"], list) or not study["variants"]:
         raise StudyError(f"{w}: variants: expected a non-empty list")
@@ -151,6 +159,22 @@ def load_study(path, quick=False, only_tasks=None):
         _check_keys(v, VARIANT_KEYS, f"{w}: variants[{i}]", required=("name",))
         _check_multitask(study, v, f"{w}: variants[{i}]")
     base_names = _names(study["variants"], f"{w}: variants")
+    if only_variants is not None:
+        unknown = [x for x in only_variants if x not in base_names]
+        if unknown or not only_variants:
+            raise StudyError(f"{w}: --variants: no variant named '{(unknown or [''])[0]}' (the "
+                             f"study has {', '.join(base_names)})")
+        study["variants"] = [v for v in study["variants"] if v["name"] in only_variants]
+        for v in study["variants"]:
+            of = v.get("train", {}).get("snapshot_of")
+            if of is not None and of not in only_variants:
+                raise StudyError(f"{w}: --variants: {v['name']} is a snapshot of {of}: keep both")
+        for e in study["evals"]:
+            if "variants" in e:
+                e["variants"] = [n for n in e["variants"] if n in only_variants]
+        study["compare"] = [c for c in study["compare"] if all(n in only_variants for n in c)]
+        study["plots"] = []
+        base_names = _names(study["variants"], f"{w}: variants")
     if "tasks" in study:
         study["variants"] = _cross_tasks(study, w)
     variant_names = _names(study["variants"], f"{w}: variants")
@@ -482,3 +506,38 @@ def key(*parts):
     """A cache key: the digest of the canonical JSON of `parts`."""
     text = json.dumps(parts, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()[:20]
+
+
+def dataset_digest(path):
+    """The digest of a demonstration file's content: every group's and dataset's name and
+    attributes and every dataset's dtype, shape and bytes, in name order. Two recordings of the
+    same episodes give the same digest whatever the file's layout on disk (HDF5 writes object
+    times and free space that differ), so a checkpoint keyed by it survives a harness edit
+    that leaves the demonstrations as they were."""
+    import h5py  # only the runner needs it (study files load without)
+    import numpy as np
+
+    h = hashlib.sha256()
+
+    def attrs(obj):
+        for name in sorted(obj.attrs):
+            value = obj.attrs[name]
+            h.update(name.encode() + b"\0" + (value.encode() if isinstance(value, str) else
+                                              np.asarray(value).tobytes()) + b"\0")
+
+    def visit(name, obj):
+        h.update(name.encode() + b"\0")
+        attrs(obj)
+        if isinstance(obj, h5py.Dataset):
+            h.update(f"{obj.dtype.str}{obj.shape}".encode())
+            rows = max(1, (64 << 20) // max(1, obj.dtype.itemsize * int(np.prod(obj.shape[1:]))))
+            for i in range(0, obj.shape[0] if obj.shape else 1, rows):
+                h.update(np.ascontiguousarray(obj[i:i + rows] if obj.shape else obj[()]).tobytes())
+
+    with h5py.File(path, "r") as f:
+        attrs(f)
+        names = []
+        f.visit(names.append)
+        for name in sorted(names):
+            visit(name, f[name])
+    return h.hexdigest()
