@@ -73,6 +73,8 @@ foreach(layer render cue task io policy rollout score demo suite bench)
   endif()
 endforeach()
 add_subdirectory(src/app)
+# The Python module (axisbench._native), above every layer: python/axisbench loads it.
+add_subdirectory(src/python)
 
 if(AXISBENCH_BUILD_TESTS)
   enable_testing()

@@ -25,6 +25,8 @@ packages=(
   # python side (scripts and their tests run with /usr/bin/python3)
   python3 python3-numpy python3-msgpack python3-websockets python3-h5py python3-opencv
   python3-pytest python3-torch python3-matplotlib
+  # the Python module (src/python: pybind11 and the interpreter's headers)
+  pybind11-dev python3-dev
   # cluster test: a one-node Slurm cluster started by tests/python/test_slurm_cluster.py
   slurm-wlm munge
   # report test: the HTML report rendered in headless Chromium

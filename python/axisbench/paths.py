@@ -9,6 +9,10 @@ ROOT = pathlib.Path(os.environ.get("AXISBENCH_ROOT")
                     or pathlib.Path(__file__).resolve().parents[2]).resolve()
 # The harness binary scripts/build.sh makes; AXISBENCH_BINARY overrides it.
 BINARY = pathlib.Path(os.environ.get("AXISBENCH_BINARY") or ROOT / "build/src/app/axisbench")
+# The compiled module (axisbench._native) the same build makes beside the binary:
+# <build>/python/axisbench/; AXISBENCH_NATIVE_DIR overrides it.
+NATIVE_DIR = pathlib.Path(os.environ.get("AXISBENCH_NATIVE_DIR")
+                          or BINARY.parents[2] / "python/axisbench")
 # Debian's interpreter, which sees Debian's torch, h5py and numpy.
 PYTHON = "/usr/bin/python3"
 # The executables (thin launchers of this package's modules).

@@ -375,6 +375,9 @@ void ValidateOptions(const EvalOptions& o) {
   if (o.workers < 1) throw InputError("--workers must be at least 1");
   if (o.batch < 1) throw InputError("--batch must be at least 1");
   if (o.episode_policy && o.batch != 1) throw InputError("--batch: an in-process policy takes 1");
+  if (o.in_this_process && o.workers != 1) {
+    throw InputError("workers: a policy run in this process takes 1");
+  }
   if (!o.in_process_policy && !o.episode_policy) {
     if (o.policy_url.empty()) throw InputError("--policy: a ws://HOST:PORT address is required");
     policy::ParseWebsocketUrl(o.policy_url, "--policy");
@@ -534,6 +537,21 @@ PlanOutcome RunPlan(const EvalOptions& o, const EpisodePlan& plan, const std::ve
   PlanOutcome out;
   if (todo.empty()) return out;
   const int n = std::min<int>(o.workers, static_cast<int>(todo.size()));
+  if (o.in_this_process) {
+    AXB_CHECK(n == 1, "RunPlan: in_this_process takes one worker");
+    try {
+      const WorkerResult r = RunWorker(o, plan, todo);
+      if (r.stopped) {
+        out.stopped = true;
+        out.reason = "worker 0: " + r.reason;
+      }
+    } catch (const std::exception& e) {  // as a forked worker reports what it threw
+      out.stopped = true;
+      out.reason = std::string("worker 0: ") + e.what();
+    }
+    progress(true);
+    return out;
+  }
   std::vector<std::string> worker_errors;
   const std::vector<int> codes = RunWorkers(
       n, "eval",

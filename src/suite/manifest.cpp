@@ -350,4 +350,9 @@ FrozenSuite LoadFrozenSuite(const fs::path& suite_file) {
   return out;
 }
 
+SuiteEpisode ParseManifestLine(const Json& line, const std::string& where) {
+  std::map<std::string, task::TaskSpec> tasks;
+  return ParseEpisode(JsonPath(line, where), 0, tasks);
+}
+
 }  // namespace axisbench::suite

@@ -54,6 +54,10 @@ struct EvalOptions {
   // (ExpertPolicy). policy_url is then not used either.
   std::function<std::unique_ptr<policy::Policy>(const sim::World&, const task::TaskSpec&, uint64_t)>
       episode_policy;
+  // Run the one worker (workers must be 1) in this process instead of forking it: a policy
+  // that lives in a Python interpreter (the axisbench module), which a fork would copy. The
+  // progress line is then printed once, at the end.
+  bool in_this_process = false;
 };
 
 struct EvalSummary {

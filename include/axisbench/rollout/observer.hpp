@@ -122,6 +122,11 @@ class Observer {
   // settings and the TCP positions of the earlier calls of the episode.
   const Frame& Observe(const sim::World& world, bool render = true);
 
+  // The last Observe's frame (what its caller got), and the TCP positions (base frame, m) the
+  // trace cues were computed from, oldest first: the inputs of the frame's cues.
+  const Frame& frame() const { return frame_; }
+  const std::vector<Eigen::Vector3d>& tcp_history() const { return tcp_history_; }
+
   // The policy observation of `frame` (copies the images).
   policy::Map ToPolicyObservation(const Frame& frame, const sim::World& world) const;
 

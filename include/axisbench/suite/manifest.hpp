@@ -47,4 +47,10 @@ FrozenSuite FreezeSuite(const SuiteSpec& spec);
 // its hash and its robot start. InputError names what differs ("was the manifest edited?").
 FrozenSuite LoadFrozenSuite(const std::filesystem::path& suite_file);
 
+// One manifest line read as LoadFrozenSuite reads each (its task file loaded to name its objects),
+// without the suite's hashes: where a single episode is replayed (the Python environment's
+// reset(options={"episode": line})). `where` prefixes messages. Throws InputError naming the
+// key at fault.
+SuiteEpisode ParseManifestLine(const core::Json& line, const std::string& where);
+
 }  // namespace axisbench::suite

@@ -1,0 +1,187 @@
+// evaluate and suite_run: the evaluator's own runs (rollout::RunEvaluation, suite::RunSuite,
+// their records, report.json and scorecard) with a Python callable as the policy, asked in
+// this process (EvalOptions::in_this_process: no fork, no socket).
+#include <nlohmann/json.hpp>
+#include <pybind11/stl.h>
+
+#include <filesystem>
+
+#include "axisbench/core/error.hpp"
+#include "axisbench/rollout/evaluate.hpp"
+#include "axisbench/score/report.hpp"
+#include "axisbench/suite/run.hpp"
+#include "convert.hpp"
+#include "native.hpp"
+
+namespace axisbench::python {
+namespace {
+
+// A Python callable as a policy: policy(obs) -> actions, or with a batch above one
+// policy([obs, ...]) -> [actions, ...]. Actions as a served policy's reply: (7,) or (H, 7), or a
+// dict holding "actions". The callable's reset() (if it has one) runs before each episode of an
+// unbatched run, as the command resets a policy. A Python exception fails the episode, its
+// message the episode's error.
+class PythonPolicy : public policy::Policy {
+ public:
+  // `callable` is borrowed: the caller's reference keeps it alive while the run lasts.
+  PythonPolicy(PyObject* callable, bool batched) : batched_(batched) {
+    py::gil_scoped_acquire gil;
+    callable_ = py::reinterpret_borrow<py::object>(callable);
+    metadata_["policy"] = py::hasattr(callable_, "name")
+                              ? std::string(py::str(callable_.attr("name")))
+                              : std::string(py::str(py::type::of(callable_).attr("__name__")));
+    metadata_["server"] = "axisbench Python module (in process)";
+  }
+  ~PythonPolicy() override {
+    py::gil_scoped_acquire gil;
+    callable_ = py::object();
+  }
+
+  policy::ActionChunk Act(const policy::Observation& observation) override {
+    py::gil_scoped_acquire gil;
+    try {
+      py::object reply = callable_(ToPython(observation));
+      return ChunkFromPython(reply, "python policy reply");
+    } catch (py::error_already_set& e) {
+      throw Error("python policy: " + std::string(e.what()));
+    }
+  }
+
+  void Reset() override {
+    py::gil_scoped_acquire gil;
+    try {
+      if (py::hasattr(callable_, "reset")) callable_.attr("reset")();
+    } catch (py::error_already_set& e) {
+      throw Error("python policy reset: " + std::string(e.what()));
+    }
+  }
+
+  void Submit(std::vector<policy::Observation> observations) override {
+    if (!batched_) return Policy::Submit(std::move(observations));
+    replies_.assign(observations.size(), {});
+    py::gil_scoped_acquire gil;
+    try {
+      py::list batch;
+      for (const auto& o : observations) batch.append(ToPython(o));
+      py::object out = callable_(batch);
+      py::list answers;
+      try {
+        answers = py::list(out);
+      } catch (py::error_already_set&) {
+        throw InputError("python policy: a batch's reply is not a sequence");
+      }
+      if (answers.size() != observations.size()) {
+        throw InputError("python policy: " + std::to_string(observations.size()) +
+                         " observations, " + std::to_string(answers.size()) + " replies");
+      }
+      for (size_t i = 0; i < answers.size(); ++i) {
+        try {
+          replies_[i].chunk = ChunkFromPython(answers[i], "python policy reply " + std::to_string(i));
+        } catch (const Error& e) {
+          replies_[i].error = e.what();
+        }
+      }
+    } catch (py::error_already_set& e) {
+      for (auto& r : replies_) r.error = "python policy: " + std::string(e.what());
+    } catch (const Error& e) {
+      for (auto& r : replies_) r.error = e.what();
+    }
+  }
+
+  std::vector<policy::BatchReply> Collect() override {
+    if (!batched_) return Policy::Collect();
+    return std::move(replies_);
+  }
+
+  const policy::Map& metadata() const override { return metadata_; }
+
+ private:
+  py::object callable_;
+  bool batched_;
+  policy::Map metadata_;
+  std::vector<policy::BatchReply> replies_;
+};
+
+rollout::EvalOptions Options(py::object policy, const std::string& out, int batch,
+                             const std::string& shard, int limit, bool progress) {
+  if (!PyCallable_Check(policy.ptr())) throw InputError("policy: expected a callable");
+  rollout::EvalOptions o;
+  o.out = out;
+  o.batch = batch;
+  o.shard = rollout::ParseShard(shard);
+  o.limit = limit;
+  o.progress = progress;
+  o.in_this_process = true;
+  const bool batched = batch > 1;
+  // A raw pointer: the options are copied where the GIL is released (a py::object copy would
+  // touch its reference count without it); `policy` outlives the run (the caller holds it).
+  PyObject* callable = policy.ptr();
+  o.in_process_policy = [callable, batched]() -> std::unique_ptr<policy::Policy> {
+    return std::make_unique<PythonPolicy>(callable, batched);
+  };
+  return o;
+}
+
+}  // namespace
+
+void BindEvaluate(py::module_& m) {
+  m.def(
+      "evaluate",
+      [](py::object policy, const std::string& task, const std::string& sweep,
+         const std::string& out, bool privileged, std::optional<std::vector<std::string>> cues,
+         int batch, const std::string& shard, int limit, bool progress) {
+        rollout::EvalOptions o = Options(policy, out, batch, shard, limit, progress);
+        o.task = task;
+        o.sweep = sweep;
+        o.privileged = privileged;
+        o.cues = std::move(cues);
+        rollout::EvalSummary s;
+        {
+          py::gil_scoped_release release;
+          // As `axisbench eval` writes its report (src/app/cmd_eval.cpp).
+          s = rollout::RunEvaluation(o, [&](const task::TaskSpec& t) {
+            score::WriteReport({o.out}, o.out, &t);
+          });
+        }
+        py::dict d;
+        d["total"] = s.total;
+        d["already_done"] = s.already_done;
+        d["ran"] = s.ran;
+        d["successes"] = s.successes;
+        d["errors"] = s.errors;
+        return d;
+      },
+      py::arg("policy"), py::arg("task"), py::arg("sweep"), py::arg("out"),
+      py::arg("privileged") = false, py::arg("cues") = py::none(), py::arg("batch") = 1,
+      py::arg("shard") = "0/1", py::arg("limit") = -1, py::arg("progress") = false);
+
+  m.def(
+      "suite_run",
+      [](py::object policy, const std::string& suite_file, const std::string& out,
+         std::vector<std::string> axes, int batch, const std::string& shard, bool progress,
+         bool strict_fingerprints) {
+        suite::SuiteRunOptions o;
+        o.eval = Options(policy, out, batch, shard, -1, progress);
+        o.axes = std::move(axes);
+        o.strict_fingerprints = strict_fingerprints;
+        suite::SuiteRunSummary s;
+        {
+          py::gil_scoped_release release;
+          s = suite::RunSuite(suite_file, o);
+        }
+        py::dict d;
+        d["total"] = s.total;
+        d["already_done"] = s.already_done;
+        d["ran"] = s.ran;
+        d["errors"] = s.errors;
+        d["successes"] = s.successes;
+        d["official"] = s.official;
+        d["unofficial_reasons"] = s.unofficial_reasons;
+        return d;
+      },
+      py::arg("policy"), py::arg("suite"), py::arg("out"), py::arg("axes") = std::vector<std::string>{},
+      py::arg("batch") = 1, py::arg("shard") = "0/1", py::arg("progress") = false,
+      py::arg("strict_fingerprints") = false);
+}
+
+}  // namespace axisbench::python
