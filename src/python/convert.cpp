@@ -143,6 +143,10 @@ policy::ActionChunk ChunkFromPython(py::handle reply, const std::string& where) 
 }
 
 policy::Action ActionFromPython(py::handle action, const std::string& where) {
+  if (action.is_none() || py::isinstance<py::str>(action) || py::isinstance<py::bytes>(action) ||
+      py::isinstance<py::dict>(action)) {
+    throw InputError(where + ": expected 7 numbers, got a " + TypeName(action));
+  }
   py::array_t<double, py::array::c_style | py::array::forcecast> a;
   try {
     a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(action);

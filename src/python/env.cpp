@@ -166,6 +166,7 @@ policy::Map SimEnv::Reset(uint64_t seed, const std::string& options_json) {
                      "and calibration; give it alone");
   }
   rollout::EpisodeSetup setup;
+  int64_t episode_id = 0;  // the observation's episode key: the index (0 for a manifest line)
   episode_max_steps_ = max_steps_;
   if (o.Has("episode")) {
     const suite::SuiteEpisode e = suite::ParseManifestLine(options.at("episode"), "reset options: episode");
@@ -179,6 +180,7 @@ policy::Map SimEnv::Reset(uint64_t seed, const std::string& options_json) {
     // The placement `axisbench demo --seed SEED` records as episode `index`, its expert seed.
     const int index = o.IntOr("index", 0);
     if (index < 0) throw InputError("reset options: index must be 0 or more");
+    episode_id = index;
     core::Rng rng = core::Rng::ForEpisode(seed, static_cast<uint64_t>(index));
     setup.placement = task::SampleInitialPlacement(task_, rng);
     setup.seed = rng.NextU64();
@@ -205,12 +207,13 @@ policy::Map SimEnv::Reset(uint64_t seed, const std::string& options_json) {
   eo.replan_steps = 0;
   eo.stop_at_success = config_.stop_at_success;
   eo.stages = &stages_;
+  eo.episode_id = episode_id_ = episode_id;
   final_observed_ = false;
   episode_.emplace(*world_, *observer_, task_, eo);
   episode_->Advance();
   if (episode_->ended()) {  // a zero-step episode: nothing to ask
     Observe();
-    return observer_->ToPolicyObservation(observer_->frame(), *world_);
+    return FinalObservation();
   }
   return episode_->TakeObservation();
 }
@@ -219,6 +222,14 @@ void SimEnv::Observe() {
   if (final_observed_) return;
   observer_->Observe(*world_, true);
   final_observed_ = true;
+}
+
+policy::Map SimEnv::FinalObservation() const {
+  policy::Map obs = observer_->ToPolicyObservation(observer_->frame(), *world_);
+  const auto& c = observer_->config();
+  if (observer_->Sends(c.step_key)) obs[c.step_key] = episode_->stats().steps;
+  if (observer_->Sends(c.episode_key)) obs[c.episode_key] = episode_id_;
+  return obs;
 }
 
 StepResult SimEnv::Step(const policy::Action& action) {
@@ -248,10 +259,7 @@ StepResult SimEnv::Step(const policy::Action& action) {
     r.terminated = s.success && config_.stop_at_success;
     r.truncated = !r.terminated;
     Observe();
-    policy::Map obs = observer_->ToPolicyObservation(observer_->frame(), *world_);
-    const auto& c = observer_->config();
-    if (observer_->Sends(c.step_key)) obs[c.step_key] = s.steps;
-    r.observation = std::move(obs);
+    r.observation = FinalObservation();
   } else {
     r.observation = episode_->TakeObservation();
   }

@@ -90,6 +90,8 @@ class SimEnv {
 
  private:
   void Observe();  // the frame of the current state, once the episode has ended
+  // The observation of the ended episode's last state (as TakeObservation would make it).
+  policy::Map FinalObservation() const;
 
   EnvConfig config_;
   task::TaskSpec task_;
@@ -100,6 +102,7 @@ class SimEnv {
   std::optional<rollout::Episode> episode_;
   int max_steps_ = 0;
   int episode_max_steps_ = 0;  // this episode's (a manifest line may set it)
+  int64_t episode_id_ = 0;
   bool final_observed_ = false;  // the ended episode's last state has been observed
 };
 
