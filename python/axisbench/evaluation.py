@@ -10,8 +10,10 @@ heatmaps) as the command writes, resumable with the same `out`.
 
 With batch=K above 1, the policy is called with a list of up to K observations and returns one
 answer per observation (the command's --batch: each worker holds 2 x K episodes). A policy's
-reset() (if it has one) runs before each episode of an unbatched run. A Python exception in the
-policy fails its episode, recorded as the episode's error, as a server's error is."""
+reset() (if it has one) runs before each episode of an unbatched run; its metadata() (if it has
+one) is recorded as a server's metadata (policy_metadata.json, the report's policy_metadata). A
+Python exception in the policy fails its episode, recorded as the episode's error, as a server's
+error is. A policy of axisbench.serve (an object with infer()) may be passed as it is."""
 
 import json
 import pathlib
@@ -44,6 +46,9 @@ class _ServedPolicy:
 
     def reset(self):
         self.policy.reset()
+
+    def metadata(self):
+        return self.policy.metadata()
 
 
 def evaluate(policy, *, task, sweep, out, privileged=False, cues=None, batch=1, shard="0/1",

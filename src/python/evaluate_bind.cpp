@@ -19,8 +19,8 @@ namespace {
 // A Python callable as a policy: policy(obs) -> actions, or with a batch above one
 // policy([obs, ...]) -> [actions, ...]. Actions as a served policy's reply: (7,) or (H, 7), or a
 // dict holding "actions". The callable's reset() (if it has one) runs before each episode of an
-// unbatched run, as the command resets a policy. A Python exception fails the episode, its
-// message the episode's error.
+// unbatched run, as the command resets a policy; its metadata() (if it has one) is recorded as a
+// server's metadata frame. A Python exception fails the episode, its message the episode's error.
 class PythonPolicy : public policy::Policy {
  public:
   // `callable` is borrowed: the caller's reference keeps it alive while the run lasts.
@@ -31,6 +31,12 @@ class PythonPolicy : public policy::Policy {
                               ? std::string(py::str(callable_.attr("name")))
                               : std::string(py::str(py::type::of(callable_).attr("__name__")));
     metadata_["server"] = "axisbench Python module (in process)";
+    // A policy that describes itself (axisbench.serve's metadata()) is recorded as a server's.
+    if (py::hasattr(callable_, "metadata")) {
+      const policy::Value m = FromPython(callable_.attr("metadata")(), "python policy metadata()");
+      if (!m.is_map()) throw InputError("python policy metadata(): expected a dict");
+      for (const auto& [k, v] : m.AsMap()) metadata_[k] = v;
+    }
   }
   ~PythonPolicy() override {
     py::gil_scoped_acquire gil;

@@ -18,15 +18,16 @@ from conftest import (BINARY, PYTHON, ROOT, episode_outcomes, eval_run,  # noqa:
 from axisbench import paths
 
 TASK = ROOT / "tasks/pick_up_bowl.json"
-# Four bowl positions in the oracle's reach and two beyond it (failures as well as successes).
+# Six bowl positions the oracle reaches in 12-20 steps: with 18 allowed, four succeed and two
+# fail.
 SWEEP = {"name": "python_eval_test",
          "grid": {"object": "bowl", "center": [0.55, 0.0], "extent": [0.3, 0.5], "nx": 2, "ny": 3},
-         "max_steps": 50, "replan_steps": 1, "observation": {"privileged": True}}
+         "max_steps": 18, "replan_steps": 1, "observation": {"privileged": True}}
 ORACLE = ("--policy", "oracle", "--target", "bowl")
 RUN_TIMEOUT_S = 300
 SUITE = {
     "name": "python_suite", "description": "a small suite for the Python module's test", "seed": 5,
-    "protocol": {"control_hz": 10, "image_size": [64, 64], "views": ["front", "wrist"],
+    "protocol": {"control_hz": 10, "image_size": [256, 256], "views": ["front", "wrist"],
                  "cues": ["axis_cue"], "cameras": True, "replan_steps": 2,
                  "max_steps": {"pick_up_bowl": 12}},
     "axes": {"nominal": {"tasks": ["pick_up_bowl"], "episodes": 2},
@@ -96,6 +97,9 @@ def test_evaluate_of_the_oracle_in_process_records_what_eval_through_the_socket_
     assert records(out) == records(command_run)
     assert report["summary"]["ran"] == 6
     command_report = json.loads((command_run / "report.json").read_text())
+    # The policy's metadata aside (a lambda says nothing of itself; the server its frame).
+    assert report.pop("policy_metadata")["server"] == "axisbench Python module (in process)"
+    assert command_report.pop("policy_metadata")["server"] == "axisbench scripts/serve_policy.py"
     assert stable(report) == stable(command_report)
     config = json.loads((out / "config.json").read_text())
     assert config["policy"] == "in-process"
@@ -116,6 +120,8 @@ def test_a_batched_callable_and_an_infer_object_give_the_same_episodes(sweep, co
     assert records(tmp_path / "batched") == records(command_run)
     axisbench.evaluate(oracle, task=TASK, sweep=sweep, out=tmp_path / "infer")
     assert records(tmp_path / "infer") == records(command_run)
+    metadata = json.loads((tmp_path / "infer/policy_metadata.json").read_text())
+    assert metadata["policy"] == "oracle" and metadata["action_dim"] == 7
 
 
 def test_a_policy_that_raises_fails_its_episodes_with_its_message(sweep, tmp_path):
@@ -172,4 +178,7 @@ def test_a_suite_shard_from_python_scores_as_the_commands(tmp_path):
     assert summary["ran"] == 2 and summary["errors"] == 0
     assert records(tmp_path / "python") == records(tmp_path / "command")
     cards = [json.loads((tmp_path / d / "scorecard.json").read_text()) for d in ("command", "python")]
+    # The card's label names the policy: the server's address, or "in-process".
+    assert cards[1].pop("label") == "in-process" and cards[0].pop("label").startswith("ws://")
     assert stable(cards[1]) == stable(cards[0])
+    assert cards[1]["official"] == cards[0]["official"]
