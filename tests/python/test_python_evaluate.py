@@ -9,7 +9,7 @@ policy that raises fails its episodes with its message, as a server's error does
 import json
 import pathlib
 import subprocess
-import sys
+
 
 import pytest
 from conftest import (BINARY, PYTHON, ROOT, episode_outcomes, eval_run,  # noqa: E402
@@ -182,3 +182,20 @@ def test_a_suite_shard_from_python_scores_as_the_commands(tmp_path):
     assert cards[1].pop("label") == "in-process" and cards[0].pop("label").startswith("ws://")
     assert stable(cards[1]) == stable(cards[0])
     assert cards[1]["official"] == cards[0]["official"]
+
+
+def test_bench_python_runs_at_tiny_settings_and_writes_its_figures(tmp_path):
+    """The benchmark's code path only (figures at this size mean nothing; docs/benchmarks.md
+    says how to run it)."""
+    from conftest import SCRIPTS
+    out = tmp_path / "bench.json"
+    p = subprocess.run([PYTHON, SCRIPTS / "bench_python.py", "--image-size", "32", "--steps", "3",
+                        "--envs", "2", "--threads", "2", "--episodes", "1", "--episode-steps",
+                        "2", "--repeats", "1", "--json", out],
+                       capture_output=True, text=True, timeout=RUN_TIMEOUT_S)
+    assert p.returncode == 0, p.stderr
+    r = json.loads(out.read_text())
+    for k in ("env_steps_per_s", "vector_env_steps_per_s", "evaluate_episodes_per_min",
+              "socket_eval_episodes_per_min"):
+        assert r[k] > 0, k
+    assert r["settings"]["threads"] == 2
