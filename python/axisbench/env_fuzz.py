@@ -104,10 +104,23 @@ def fuzz(iterations, seed=0, image_size=48, task=TASK):
 
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__)
-    p.add_argument("--iterations", type=int, default=1000)
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--iterations", type=int, default=1000, help="calls per round")
+    p.add_argument("--seed", type=int, default=0, help="of the first round (then +1 a round)")
+    p.add_argument("--seconds", type=float, default=0.0,
+                   help="run rounds until this much time has passed (0: one round)")
     a = p.parse_args(argv)
-    print(json.dumps(fuzz(a.iterations, a.seed)))
+    import time
+    start, seed = time.monotonic(), a.seed
+    total = {"rounds": 0, "calls": 0, "accepted": 0, "refused": 0, "crashes": 0}
+    while True:
+        counts = fuzz(a.iterations, seed)
+        total["rounds"] += 1
+        for k, v in counts.items():
+            total[k] += v
+        seed += 1
+        if time.monotonic() - start >= a.seconds:
+            break
+    print(json.dumps(total))
     return 0
 
 

@@ -11,8 +11,10 @@ ROOT = pathlib.Path(os.environ.get("AXISBENCH_ROOT")
 BINARY = pathlib.Path(os.environ.get("AXISBENCH_BINARY") or ROOT / "build/src/app/axisbench")
 # The compiled module (axisbench._native) the same build makes beside the binary:
 # <build>/python/axisbench/; AXISBENCH_NATIVE_DIR overrides it.
+# (The binary's link resolved: a copy of the checkout whose build/ links to the real binary finds
+# the real build's module.)
 NATIVE_DIR = pathlib.Path(os.environ.get("AXISBENCH_NATIVE_DIR")
-                          or BINARY.parents[2] / "python/axisbench")
+                          or BINARY.resolve().parents[2] / "python/axisbench")
 # Debian's interpreter, which sees Debian's torch, h5py and numpy.
 PYTHON = "/usr/bin/python3"
 # The executables (thin launchers of this package's modules).

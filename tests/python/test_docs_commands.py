@@ -78,6 +78,8 @@ SUBSTITUTIONS = [
      "batched queries: 4 episodes of 5 steps, K = 1 and 4, one worker"),
     (r"(bench stages)$", r"\1 --task tasks/pick_up_bowl.json --repeats 1",
      "stage checks: one task's one episode"),
+    (r"(scripts/bench_python\.py)$", r"\1 --image-size 32 --steps 3 --envs 2 --episodes 1 "
+     r"--episode-steps 2 --repeats 1", "the Python benchmark: a few steps and one short episode"),
     (r"(scripts/bench_train\.py --profile 10)$", r"\1 --steps 2 --warmup 1 --samples 64 "
      r"--batch-size 16", "the training profile: 2 timed steps of 16 samples"),
     (r"^scripts/fuzz\.sh$", "scripts/fuzz.sh 2000", "10^6 fuzz inputs -> 2000"),
@@ -111,7 +113,7 @@ RULES = [
     ("slurm", r"^scripts/slurm/submit_(eval|suite)\.sh \d+ \S+ ",
      "run against a stand-in sbatch"),
     ("axisbench", _AXISBENCH, "run"),
-    ("tool", r"^(/usr/bin/python3 )?scripts/(inspect_demos|train_bc|cue_gallery|soak|bench_train)\.py( |$)",
+    ("tool", r"^(/usr/bin/python3 )?scripts/(inspect_demos|train_bc|cue_gallery|soak|bench_train|bench_python)\.py( |$)",
      "run"),
     ("fuzz", r"^scripts/fuzz\.sh( |$)",
      "run (the fuzzer built once, in the checkout's build-fuzz/)"),

@@ -238,3 +238,20 @@ def test_gymnasium_check_env_passes():
     vec = axisbench.make_env(n_envs=2, task=TASK, image_size=SMALL)
     obs, _ = vec.reset(seed=0)
     assert obs["agent_pos"].shape == (2, 8)
+
+
+def test_the_readmes_python_example_runs(tmp_path):
+    """README.md's ```python blocks, run in an empty directory (tests/python/test_docs_commands.py
+    runs the shell blocks)."""
+    import re
+    text = (ROOT / "README.md").read_text()
+    blocks = re.findall(r"^```python\n(.*?)^```", text, flags=re.S | re.M)
+    assert blocks
+    for code in blocks:
+        p = subprocess.run([paths.PYTHON, "-c", code], cwd=tmp_path, capture_output=True,
+                           text=True, timeout=300,
+                           env={**__import__("os").environ,
+                                "PYTHONPATH": str(ROOT / "python")})
+        assert p.returncode == 0, p.stderr
+        assert "pick up the black bowl" in p.stdout
+    assert (tmp_path / "runs/python/report.json").is_file()
