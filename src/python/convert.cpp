@@ -109,7 +109,10 @@ std::vector<policy::Action> ActionRows(py::handle obj, const std::string& where)
   }
   if (!a) throw InputError(where + ": expected an array of numbers, got a " + TypeName(obj));
   std::string shape = "[";
-  for (py::ssize_t k = 0; k < a.ndim(); ++k) shape += (k ? "," : "") + std::to_string(a.shape(k));
+  for (py::ssize_t k = 0; k < a.ndim(); ++k) {
+    if (k) shape += ",";
+    shape += std::to_string(a.shape(k));
+  }
   shape += "]";
   const bool one = a.ndim() == 1 && a.shape(0) == policy::kActionDim;
   const bool chunk = a.ndim() == 2 && a.shape(0) >= 1 && a.shape(1) == policy::kActionDim;
@@ -156,7 +159,10 @@ policy::Action ActionFromPython(py::handle action, const std::string& where) {
   if (!a) throw InputError(where + ": expected 7 numbers, got a " + TypeName(action));
   if (a.ndim() != 1 || a.shape(0) != policy::kActionDim) {
     std::string shape = "(";
-    for (py::ssize_t k = 0; k < a.ndim(); ++k) shape += (k ? ", " : "") + std::to_string(a.shape(k));
+    for (py::ssize_t k = 0; k < a.ndim(); ++k) {
+      if (k) shape += ", ";
+      shape += std::to_string(a.shape(k));
+    }
     shape += a.ndim() == 1 ? ",)" : ")";
     throw InputError(where + ": expected shape (7,), got " + shape);
   }

@@ -5,6 +5,8 @@
 #include <pybind11/stl.h>
 
 #include <filesystem>
+#include <memory>
+#include <stdexcept>
 
 #include "axisbench/core/error.hpp"
 #include "axisbench/rollout/evaluate.hpp"
@@ -16,6 +18,18 @@
 namespace axisbench::python {
 namespace {
 
+// Thrown when the policy was interrupted (Ctrl-C: KeyboardInterrupt, or SystemExit): not an
+// axisbench::Error, so no episode records it and the run stops (RunPlan reports it); the
+// binding then raises KeyboardInterrupt in Python once the run has written what it finished.
+struct Interrupted : std::runtime_error {
+  Interrupted() : std::runtime_error("interrupted in the Python policy (KeyboardInterrupt)") {}
+};
+
+// Whether a Python exception stops the run rather than failing its episode.
+bool StopsTheRun(const py::error_already_set& e) {
+  return e.matches(PyExc_KeyboardInterrupt) || e.matches(PyExc_SystemExit);
+}
+
 // A Python callable as a policy: policy(obs) -> actions, or with a batch above one
 // policy([obs, ...]) -> [actions, ...]. Actions as a served policy's reply: (7,) or (H, 7), or a
 // dict holding "actions". The callable's reset() (if it has one) runs before each episode of an
@@ -24,7 +38,8 @@ namespace {
 class PythonPolicy : public policy::Policy {
  public:
   // `callable` is borrowed: the caller's reference keeps it alive while the run lasts.
-  PythonPolicy(PyObject* callable, bool batched) : batched_(batched) {
+  PythonPolicy(PyObject* callable, bool batched, std::shared_ptr<bool> interrupted)
+      : batched_(batched), interrupted_(std::move(interrupted)) {
     py::gil_scoped_acquire gil;
     callable_ = py::reinterpret_borrow<py::object>(callable);
     metadata_["policy"] = py::hasattr(callable_, "name")
@@ -49,6 +64,7 @@ class PythonPolicy : public policy::Policy {
       py::object reply = callable_(ToPython(observation));
       return ChunkFromPython(reply, "python policy reply");
     } catch (py::error_already_set& e) {
+      Stop(e);
       throw Error("python policy: " + std::string(e.what()));
     }
   }
@@ -58,6 +74,7 @@ class PythonPolicy : public policy::Policy {
     try {
       if (py::hasattr(callable_, "reset")) callable_.attr("reset")();
     } catch (py::error_already_set& e) {
+      Stop(e);
       throw Error("python policy reset: " + std::string(e.what()));
     }
   }
@@ -88,6 +105,7 @@ class PythonPolicy : public policy::Policy {
         }
       }
     } catch (py::error_already_set& e) {
+      Stop(e);
       for (auto& r : replies_) r.error = "python policy: " + std::string(e.what());
     } catch (const Error& e) {
       for (auto& r : replies_) r.error = e.what();
@@ -102,14 +120,22 @@ class PythonPolicy : public policy::Policy {
   const policy::Map& metadata() const override { return metadata_; }
 
  private:
+  void Stop(const py::error_already_set& e) {
+    if (!StopsTheRun(e)) return;
+    *interrupted_ = true;
+    throw Interrupted();
+  }
+
   py::object callable_;
   bool batched_;
+  std::shared_ptr<bool> interrupted_;
   policy::Map metadata_;
   std::vector<policy::BatchReply> replies_;
 };
 
 rollout::EvalOptions Options(py::object policy, const std::string& out, int batch,
-                             const std::string& shard, int limit, bool progress) {
+                             const std::string& shard, int limit, bool progress,
+                             const std::shared_ptr<bool>& interrupted) {
   if (!PyCallable_Check(policy.ptr())) throw InputError("policy: expected a callable");
   rollout::EvalOptions o;
   o.out = out;
@@ -122,10 +148,24 @@ rollout::EvalOptions Options(py::object policy, const std::string& out, int batc
   // A raw pointer: the options are copied where the GIL is released (a py::object copy would
   // touch its reference count without it); `policy` outlives the run (the caller holds it).
   PyObject* callable = policy.ptr();
-  o.in_process_policy = [callable, batched]() -> std::unique_ptr<policy::Policy> {
-    return std::make_unique<PythonPolicy>(callable, batched);
+  o.in_process_policy = [callable, batched, interrupted]() -> std::unique_ptr<policy::Policy> {
+    return std::make_unique<PythonPolicy>(callable, batched, interrupted);
   };
   return o;
+}
+
+// Runs `run` with the GIL released; an interruption in the policy comes back as
+// KeyboardInterrupt (after the run recorded what it finished), anything else as it was thrown.
+template <typename F>
+auto RunReleased(const std::shared_ptr<bool>& interrupted, F&& run) {
+  try {
+    py::gil_scoped_release release;
+    return run();
+  } catch (const std::exception&) {
+    if (!*interrupted) throw;
+  }
+  PyErr_SetNone(PyExc_KeyboardInterrupt);
+  throw py::error_already_set();
 }
 
 }  // namespace
@@ -136,19 +176,18 @@ void BindEvaluate(py::module_& m) {
       [](py::object policy, const std::string& task, const std::string& sweep,
          const std::string& out, bool privileged, std::optional<std::vector<std::string>> cues,
          int batch, const std::string& shard, int limit, bool progress) {
-        rollout::EvalOptions o = Options(policy, out, batch, shard, limit, progress);
+        const auto interrupted = std::make_shared<bool>(false);
+        rollout::EvalOptions o = Options(policy, out, batch, shard, limit, progress, interrupted);
         o.task = task;
         o.sweep = sweep;
         o.privileged = privileged;
         o.cues = std::move(cues);
-        rollout::EvalSummary s;
-        {
-          py::gil_scoped_release release;
+        const rollout::EvalSummary s = RunReleased(interrupted, [&] {
           // As `axisbench eval` writes its report (src/app/cmd_eval.cpp).
-          s = rollout::RunEvaluation(o, [&](const task::TaskSpec& t) {
+          return rollout::RunEvaluation(o, [&](const task::TaskSpec& t) {
             score::WriteReport({o.out}, o.out, &t);
           });
-        }
+        });
         py::dict d;
         d["total"] = s.total;
         d["already_done"] = s.already_done;
@@ -166,15 +205,13 @@ void BindEvaluate(py::module_& m) {
       [](py::object policy, const std::string& suite_file, const std::string& out,
          std::vector<std::string> axes, int batch, const std::string& shard, bool progress,
          bool strict_fingerprints) {
+        const auto interrupted = std::make_shared<bool>(false);
         suite::SuiteRunOptions o;
-        o.eval = Options(policy, out, batch, shard, -1, progress);
+        o.eval = Options(policy, out, batch, shard, -1, progress, interrupted);
         o.axes = std::move(axes);
         o.strict_fingerprints = strict_fingerprints;
-        suite::SuiteRunSummary s;
-        {
-          py::gil_scoped_release release;
-          s = suite::RunSuite(suite_file, o);
-        }
+        const suite::SuiteRunSummary s =
+            RunReleased(interrupted, [&] { return suite::RunSuite(suite_file, o); });
         py::dict d;
         d["total"] = s.total;
         d["already_done"] = s.already_done;

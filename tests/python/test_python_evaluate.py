@@ -134,6 +134,21 @@ def test_a_policy_that_raises_fails_its_episodes_with_its_message(sweep, tmp_pat
         axisbench.evaluate(broken, task=TASK, sweep=sweep, out=tmp_path / "run")
     errors = [json.loads(l)["error"] for l in (tmp_path / "run/episodes.jsonl").read_text().splitlines()]
     assert errors and all("no such key in my model" in e for e in errors), errors
+    # Ctrl-C in the policy stops the run (recording what it finished) and reaches the caller.
+    oracle = reference_policy(*ORACLE)
+    calls = []
+
+    def interrupted(obs):
+        calls.append(1)
+        if len(calls) == 30:  # in the second or third episode
+            raise KeyboardInterrupt
+        return oracle.infer(obs)["actions"]
+
+    with pytest.raises(KeyboardInterrupt):
+        axisbench.evaluate(interrupted, task=TASK, sweep=sweep, out=tmp_path / "stopped")
+    assert len(calls) == 30
+    done = (tmp_path / "stopped/episodes.jsonl").read_text().splitlines()
+    assert 1 <= len(done) < 6 and all(json.loads(l)["error"] is None for l in done)
     with pytest.raises(ValueError, match="no_such_sweep"):
         axisbench.evaluate(broken, task=TASK, sweep=tmp_path / "no_such_sweep.json",
                            out=tmp_path / "other")
