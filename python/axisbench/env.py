@@ -20,6 +20,7 @@ perturbation level)."""
 import json
 import os
 import re
+import string
 
 import numpy as np
 
@@ -136,7 +137,8 @@ def _space_of(value, gym):
         items = {k: _space_of(v, gym) for k, v in value.items()}
         return gym.spaces.Dict(items) if gym else items
     if isinstance(value, str):
-        return gym.spaces.Text(max_length=4096) if gym else {"type": "str"}
+        return (gym.spaces.Text(max_length=4096, charset=string.printable) if gym
+                else {"type": "str"})
     a = np.asarray(value)
     if gym is None:
         return {"shape": tuple(a.shape), "dtype": str(a.dtype)}
