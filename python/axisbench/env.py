@@ -17,6 +17,7 @@ last seed. options may instead hold "episode" (a suite manifest line, dict or JS
 "principal_px"}: the cues' calibration error drawn from the episode's seed, as a sweep's
 perturbation level)."""
 
+import functools
 import json
 import os
 import re
@@ -283,6 +284,7 @@ class AxisbenchEnv:
         return f"<AxisbenchEnv {self.task}>"
 
 
+@functools.lru_cache(maxsize=None)
 def _subclass_gymnasium():
     """AxisbenchEnv as a gymnasium.Env where gymnasium imports (check_env and wrappers want
     one); the class itself otherwise."""

@@ -229,6 +229,21 @@ def test_a_fuzz_of_step_and_reset_arguments_raises_only_python_exceptions():
     assert counts["refused"] > 0 and counts["accepted"] > 0
 
 
+def test_without_gymnasium_the_spaces_are_plain_descriptions_and_make_env_says_why(env):
+    try:
+        import gymnasium  # noqa: F401
+        pytest.skip("gymnasium is installed: test_gymnasium_check_env_passes covers it")
+    except ImportError:
+        pass
+    import axisbench
+    assert env.observation_space["observation/image"] == {"shape": (SMALL, SMALL, 3),
+                                                          "dtype": "uint8"}
+    assert env.action_space["shape"] == (7,)
+    assert axisbench.register_envs() == []
+    with pytest.raises(ImportError, match="gymnasium"):
+        axisbench.make_env(n_envs=2)
+
+
 def test_gymnasium_check_env_passes():
     gym = gymnasium_or_skip()
     import axisbench
