@@ -221,6 +221,29 @@ def test_the_vector_envs_episodes_are_the_single_envs():
         vec.step(np.zeros((2, 7)))
 
 
+def test_step_releases_the_gil():
+    """Another Python thread runs during env.step: with a switch interval far longer than the
+    test, a waiting thread gets the interpreter only where the running one releases it."""
+    import sys
+    import threading
+    import axisbench
+    e = axisbench.make(TASK, views=("front",), image_size=SMALL)
+    e.reset(seed=0)
+    go, ran = threading.Event(), []
+    t = threading.Thread(target=lambda: (go.wait(), ran.append(1)))
+    t.start()
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1000.0)  # s: no forced switch while this test runs
+    try:
+        go.set()       # the thread now waits for the interpreter lock alone
+        e.step(np.zeros(7))
+        got = list(ran)  # read before anything else could release the lock
+    finally:
+        sys.setswitchinterval(interval)
+    t.join()
+    assert got == [1]
+
+
 def test_a_fuzz_of_step_and_reset_arguments_raises_only_python_exceptions():
     """A fixed number of random calls (scripts/fuzz_python_env.py runs it for longer)."""
     from axisbench import env_fuzz
