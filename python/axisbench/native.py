@@ -1,7 +1,7 @@
 """The compiled module, axisbench._native, loaded on first use from the build
 (axisbench.paths.NATIVE_DIR): `scripts/build.sh` makes it with the `axisbench` binary, from the
-same C++ (src/python). Its errors: InputError (a ValueError: bad input, the message names it)
-and Error (a RuntimeError)."""
+same C++ (src/python). Its errors: Error (a RuntimeError) and InputError (bad input, the
+message names it: an Error and a ValueError)."""
 
 import importlib.machinery
 import importlib.util

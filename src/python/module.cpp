@@ -1,6 +1,7 @@
 // axisbench._native: the harness's C++ as a Python module (python/axisbench loads it).
-// axisbench::InputError reaches Python as axisbench.InputError (a ValueError), any other
-// axisbench::Error as axisbench.Error (a RuntimeError): the message names what is at fault.
+// axisbench::InputError reaches Python as axisbench.InputError (an axisbench.Error and a
+// ValueError), any other axisbench::Error as axisbench.Error (a RuntimeError): the message names
+// what is at fault.
 #include <nlohmann/json.hpp>
 #include <pybind11/pybind11.h>
 
@@ -22,7 +23,9 @@ PYBIND11_MODULE(_native, m) {
   m.doc() = "axisbench's C++ harness: environments, evaluation, cues (see the axisbench package)";
   // Registered base first: pybind11 tries the most recently registered translator first.
   static py::exception<axisbench::Error> error(m, "Error", PyExc_RuntimeError);
-  static py::exception<axisbench::InputError> input_error(m, "InputError", PyExc_ValueError);
+  // InputError is an Error (as in C++) and a ValueError (what Python code catches for bad input).
+  static py::exception<axisbench::InputError> input_error(
+      m, "InputError", py::make_tuple(error, py::handle(PyExc_ValueError)));
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
