@@ -9,6 +9,7 @@
 #include "axisbench/cue/cue_spec.hpp"
 #include "axisbench/render/renderer.hpp"
 #include "axisbench/suite/manifest.hpp"
+#include "axisbench/suite/spec.hpp"
 #include "axisbench/task/placement.hpp"
 
 namespace axisbench::python {
@@ -30,7 +31,7 @@ fs::path TaskFile(const std::string& task) {
   if (task.empty()) throw InputError("task: a task name or file is required");
   const fs::path p(task);
   if (p.has_parent_path() || p.extension() == ".json") return core::ResolveResource(p);
-  return core::ResolveResource(fs::path("tasks") / (task + ".json"));
+  return core::ResolveResource(suite::SuiteTaskFile(task));
 }
 
 void Resize(task::CameraIntrinsicsSpec& spec, int width, int height) {
@@ -94,16 +95,6 @@ task::InitialPlacement ReadPlacement(const core::JsonPath& j, const task::TaskSp
       place.region = -1;
     }
   }
-  return p;
-}
-
-cue::Perturbation ReadPerturbation(const core::JsonPath& j) {
-  j.RequireKeys({"rotation_deg", "translation_cm", "focal_pct", "principal_px"});
-  cue::Perturbation p;
-  p.rotation_deg = j.NumberOr("rotation_deg", 0.0);
-  p.translation_cm = j.NumberOr("translation_cm", 0.0);
-  p.focal_pct = j.NumberOr("focal_pct", 0.0);
-  p.principal_px = j.NumberOr("principal_px", 0.0);
   return p;
 }
 
@@ -191,7 +182,7 @@ policy::Map SimEnv::Reset(uint64_t seed, const std::string& options_json) {
     }
     if (o.Has("calibration")) {
       setup.camera_errors =
-          rollout::Observer::DrawCameraErrors(ReadPerturbation(o["calibration"]), setup.seed);
+          rollout::Observer::DrawCameraErrors(suite::ReadPerturbation(o["calibration"]), setup.seed);
     }
   }
   sim::Placement placement = task::SimPlacement(task_, setup.placement);
